@@ -1,0 +1,218 @@
+"""Case configuration: schema, validation and derived quantities.
+
+A case is one mapping in config/cases.yaml (or a case.yaml in a run folder). Every
+key is checked here, before any solver starts; a bad entry gives a one-line
+`ConfigError` that names the key and says how to fix it.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from sedflow.contact import ContactModel
+
+
+class ConfigError(ValueError):
+    """A case configuration that cannot run; the message names the key and the fix."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Domain(_Strict):
+    size: tuple[float, float, float] = Field(description="Lx, Ly, Lz in m (y is vertical)")
+    cells: tuple[int, int, int] = Field(description="Nx, Ny, Nz")
+    # blockMesh multi-grading in y: (fraction of Ly, fraction of Ny, expansion ratio) per part
+    grading_y: list[tuple[float, float, float]] = [(1.0, 1.0, 1.0)]
+    periodic: tuple[bool, bool, bool] = (True, False, True)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if min(self.size) <= 0 or min(self.cells) < 1:
+            raise ValueError("size must be > 0 and cells >= 1")
+        if self.periodic[1]:
+            raise ValueError("periodic[1] (y) must be false: y is bounded by walls")
+        return self
+
+
+class Fluid(_Strict):
+    nu: float = Field(gt=0, description="kinematic viscosity, m^2/s")
+    rho: float = Field(gt=0, description="density, kg/m^3")
+    timestep: float = Field(gt=0, description="CFD time step, s")
+    turbulence: Literal["laminar", "LES"] = "laminar"
+    mean_velocity: float | None = Field(None, description="bulk velocity in x held by meanVelocityForce, m/s")
+    top: Literal["wall", "slip"] = "wall"
+    write_interval: float = Field(0.1, gt=0, description="simulated seconds between OpenFOAM field writes")
+
+
+class Placement(_Strict):
+    kind: Literal["single", "lattice", "random"]
+    position: tuple[float, float, float] | None = None   # single
+    region: tuple[float, float, float, float, float, float] | None = None  # xlo xhi ylo yhi zlo zhi
+    seed: int = 12345
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.kind == "single" and self.position is None:
+            raise ValueError("kind 'single' needs position: [x, y, z]")
+        if self.kind != "single" and self.region is None:
+            raise ValueError(f"kind '{self.kind}' needs region: [xlo, xhi, ylo, yhi, zlo, zhi]")
+        return self
+
+
+class Particles(_Strict):
+    diameter: float = Field(gt=0, description="m")
+    density: float = Field(gt=0, description="kg/m^3")
+    count: int = Field(ge=1)
+    placement: Placement
+
+
+class Contact(_Strict):
+    stiffness: float = Field(gt=0, description="normal spring constant kn, N/m")
+    restitution: float = Field(gt=0, le=1)
+    friction: float = Field(ge=0)
+
+
+class DEM(_Strict):
+    timestep: float = Field(gt=0, description="DEM time step, s")
+    transport: Literal["library", "files"] = "library"
+
+
+class Coupling(_Strict):
+    dem_steps_per_exchange: int = Field(ge=1)
+    end_time: float = Field(gt=0, description="simulated time of the coupled run, s")
+    drag: str = "schiller_naumann"
+    forces: list[str] = ["pressure_gradient", "buoyancy"]
+    deposition: Literal["cell"] = "cell"
+    eps_s_max: float = Field(0.65, gt=0, lt=1, description="cap on the solid fraction seen by the fluid")
+    timeout: float = Field(600.0, gt=0, description="seconds either solver may take for one exchange")
+
+
+class Output(_Strict):
+    particle_interval: int = Field(1, ge=1, description="exchanges between particle records")
+    progress_interval: float = Field(5.0, gt=0, description="wall seconds between progress lines")
+
+
+class CaseConfig(_Strict):
+    name: str
+    template: str = "box"
+    gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
+    domain: Domain
+    fluid: Fluid
+    particles: Particles
+    contact: Contact
+    dem: DEM
+    coupling: Coupling
+    output: Output = Output()
+
+    # --- derived quantities (computed once; written to the run's metadata) ---
+    @property
+    def exchange_interval(self) -> float:
+        return self.coupling.dem_steps_per_exchange * self.dem.timestep
+
+    @property
+    def cfd_steps_per_exchange(self) -> int:
+        return round(self.exchange_interval / self.fluid.timestep)
+
+    @property
+    def n_exchanges(self) -> int:
+        return math.ceil(self.coupling.end_time / self.exchange_interval - 1e-9)
+
+    @property
+    def contact_model(self) -> ContactModel:
+        c, p = self.contact, self.particles
+        return ContactModel(c.stiffness, c.restitution, c.friction, p.diameter, p.density)
+
+    def derived(self) -> dict:
+        p, f = self.particles, self.fluid
+        g = math.sqrt(sum(c * c for c in self.gravity))
+        ug = math.sqrt((p.density / f.rho - 1.0) * g * p.diameter)
+        c = self.contact_model
+        return {
+            "exchange_interval": self.exchange_interval,
+            "cfd_steps_per_exchange": self.cfd_steps_per_exchange,
+            "n_exchanges": self.n_exchanges,
+            "ug": ug,
+            "Ga": ug * p.diameter / f.nu,
+            **c.summary(),
+        }
+
+    @model_validator(mode="after")
+    def _check_times(self):
+        ratio = self.exchange_interval / self.fluid.timestep
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ValueError(
+                f"coupling.dem_steps_per_exchange: exchange interval {self.exchange_interval:g} s "
+                f"(= {self.coupling.dem_steps_per_exchange} x dem.timestep) is not a whole number of "
+                f"CFD steps (fluid.timestep = {self.fluid.timestep:g} s); make it a multiple")
+        tc = self.contact_model.contact_time
+        if self.dem.timestep > tc / 10:
+            raise ValueError(
+                f"dem.timestep: {self.dem.timestep:g} s is above a tenth of the contact time "
+                f"({tc:.3g} s); use at most {tc / 10:.3g} s (sedflow suggests tc/50 = {tc / 50:.3g} s)")
+        from sedflow.models import drag, forces  # late import: models import nothing from here
+        if self.coupling.drag not in drag.DRAG_LAWS:
+            raise ValueError(f"coupling.drag: unknown drag law '{self.coupling.drag}'; "
+                             f"choose one of {sorted(drag.DRAG_LAWS)}")
+        for name in self.coupling.forces:
+            if name not in forces.FORCES:
+                raise ValueError(f"coupling.forces: unknown force '{name}'; "
+                                 f"choose from {sorted(forces.FORCES)}")
+        return self
+
+
+def _format(err: ValidationError, name: str) -> str:
+    e = err.errors()[0]
+    key = ".".join(str(x) for x in e["loc"]) or "(case)"
+    msg = e["msg"].removeprefix("Value error, ")
+    if e["type"] == "missing":
+        msg = "required key is missing; add it (see config/cases.yaml for an example)"
+    elif e["type"] == "extra_forbidden":
+        msg = "unknown key; remove it or check its spelling"
+    elif "input" in e and e["type"] not in ("value_error",):
+        msg = f"{msg} (got {e['input']!r})"
+    more = f" (+{len(err.errors()) - 1} more)" if len(err.errors()) > 1 else ""
+    return f"case '{name}': {key}: {msg}{more}"
+
+
+def parse_case(data: dict, name: str | None = None) -> CaseConfig:
+    name = name or str(data.get("name", "?"))
+    data = {"name": name, **data}
+    try:
+        return CaseConfig.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format(err, name)) from None
+
+
+def load_catalogue(path: Path) -> dict[str, dict]:
+    with open(path) as fh:
+        doc = yaml.safe_load(fh) or {}
+    cases = doc.get("cases")
+    if not isinstance(cases, dict):
+        raise ConfigError(f"{path}: top-level key 'cases' must map case names to settings")
+    defaults = doc.get("defaults", {})
+    return {n: _merge(defaults, c or {}) for n, c in cases.items()}
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def load_case(path: Path, name: str | None = None) -> CaseConfig:
+    """Load one case: from a catalogue (path + name) or from a run folder's case.yaml."""
+    path = Path(path)
+    if name is not None:
+        cat = load_catalogue(path)
+        if name not in cat:
+            raise ConfigError(f"{path}: no case '{name}'; known cases: {', '.join(sorted(cat))}")
+        return parse_case(cat[name], name)
+    with open(path) as fh:
+        return parse_case(yaml.safe_load(fh))

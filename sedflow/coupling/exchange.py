@@ -1,0 +1,75 @@
+"""File exchange with the OpenFOAM solver: binary arrays written atomically, and a
+line handshake over two named pipes (blocking reads with a timeout, no polling loop).
+
+Binary files: two little-endian int64 (MAGIC, ncells), then float64 arrays, each
+contiguous, cells in OpenFOAM order, vectors row-major.
+"""
+from __future__ import annotations
+
+import os
+import select
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+MAGIC = 0x5345444657
+
+
+class SolverError(RuntimeError):
+    """A solver died, hung or produced NaN; the message names it and its log."""
+
+
+def write_arrays(path: Path, ncells: int, arrays: list[np.ndarray]) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as fh:
+        fh.write(np.array([MAGIC, ncells], dtype="<i8").tobytes())
+        for a in arrays:
+            fh.write(np.ascontiguousarray(a, dtype="<f8").tobytes())
+    os.replace(tmp, path)   # atomic: the reader never sees half a file
+
+
+def read_arrays(path: Path, widths: list[int]) -> list[np.ndarray]:
+    raw = np.fromfile(path, dtype="<f8", offset=16)
+    magic, n = np.fromfile(path, dtype="<i8", count=2)
+    if magic != MAGIC:
+        raise SolverError(f"{path}: not a sedflow exchange file")
+    out, pos = [], 0
+    for w in widths:
+        a = raw[pos:pos + n * w]
+        out.append(a.reshape(n, w) if w > 1 else a)
+        pos += n * w
+    if pos != raw.size:
+        raise SolverError(f"{path}: expected {pos} values, found {raw.size}")
+    return out
+
+
+class LineChannel:
+    """Read lines from a pipe/FIFO fd with a timeout while watching a process."""
+
+    def __init__(self, fd: int, proc: subprocess.Popen, who: str, log: Path):
+        self.fd, self.proc, self.who, self.log = fd, proc, who, log
+        self._buf = b""
+
+    def readline(self, timeout: float) -> str:
+        deadline = time.monotonic() + timeout
+        while b"\n" not in self._buf:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise SolverError(f"{self.who} did not answer within {timeout:g} s; log: {self.log}")
+            # Wake at least once a second to notice a dead process (its pipe may stay open).
+            ready, _, _ = select.select([self.fd], [], [], min(left, 1.0))
+            if ready:
+                chunk = os.read(self.fd, 65536)
+                if not chunk:
+                    self._dead()
+                self._buf += chunk
+            elif self.proc.poll() is not None:
+                self._dead()
+        line, self._buf = self._buf.split(b"\n", 1)
+        return line.decode()
+
+    def _dead(self):
+        self.proc.poll()
+        raise SolverError(f"{self.who} stopped (exit code {self.proc.returncode}); log: {self.log}")

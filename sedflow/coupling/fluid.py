@@ -1,0 +1,110 @@
+"""The OpenFOAM side: one persistent sedflowFoam process driven through exchange files."""
+from __future__ import annotations
+
+import os
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sedflow.coupling.exchange import LineChannel, SolverError, read_arrays, write_arrays
+from sedflow.coupling.mesh import CouplingFields
+from sedflow.foam import foam_env, solver_path
+
+
+@dataclass
+class FluidState:
+    time: float
+    U: np.ndarray          # (n, 3)
+    gradP: np.ndarray      # (n, 3) Pa/m
+    vorticity: np.ndarray  # (n, 3)
+    DUDt: np.ndarray       # (n, 3)
+
+
+class FluidSolver:
+    """Starts sedflowFoam once; `step` hands it the coupling fields and returns its new state."""
+
+    def __init__(self, case_dir: Path, log_path: Path, timeout: float = 600.0):
+        self.case_dir = Path(case_dir)
+        self.log_path = Path(log_path)
+        self.timeout = timeout
+        self.xdir = self.case_dir / "exchange"
+        self.compute_seconds = 0.0
+        self.proc: subprocess.Popen | None = None
+
+    def start(self) -> FluidState:
+        self.xdir.mkdir(parents=True, exist_ok=True)
+        fifos = {}
+        for name in ("py2foam", "foam2py"):
+            p = self.xdir / f"{name}.fifo"
+            if p.exists():
+                p.unlink()
+            os.mkfifo(p)
+            # O_RDWR never blocks on a FIFO, so neither side depends on who opens first.
+            fifos[name] = os.open(p, os.O_RDWR)
+        self._to, self._from_fd = fifos["py2foam"], fifos["foam2py"]
+        self._log = open(self.log_path, "w")
+        self.proc = subprocess.Popen([str(solver_path()), "-case", str(self.case_dir)],
+                                     stdin=subprocess.DEVNULL, stdout=self._log,
+                                     stderr=subprocess.STDOUT, env=foam_env())
+        self._from = LineChannel(self._from_fd, self.proc, "OpenFOAM (sedflowFoam)", self.log_path)
+        words = self._expect("ready")
+        C, V = read_arrays(self.xdir / "mesh.bin", [3, 1])
+        self.centres, self.volumes = C, V
+        return self._read_state(float(words[1]))
+
+    @property
+    def ncells(self) -> int:
+        return self.volumes.size
+
+    def step(self, k: int, f: CouplingFields) -> FluidState:
+        write_arrays(self.xdir / "to_fluid.bin", self.ncells, [f.eps_s, f.Us, f.Ksl, f.Fexp])
+        self._send(f"step {k}")
+        words = self._expect("done")
+        if int(words[1]) != k:
+            raise SolverError(f"OpenFOAM answered exchange {words[1]} to step {k}; log: {self.log_path}")
+        self.compute_seconds = float(words[3])
+        return self._read_state(float(words[2]))
+
+    def _send(self, line: str) -> None:
+        os.write(self._to, (line + "\n").encode())
+
+    def _expect(self, word: str) -> list[str]:
+        while True:
+            words = self._from.readline(self.timeout).split()
+            if words and words[0] == word:
+                return words
+
+    def _read_state(self, t: float) -> FluidState:
+        U, gradP, vort, dudt = read_arrays(self.xdir / "from_fluid.bin", [3, 3, 3, 3])
+        if not (np.isfinite(U).all() and np.isfinite(gradP).all()):
+            raise SolverError(f"OpenFOAM produced NaN/inf in U or grad(p) at t = {t:g}; "
+                              f"log: {self.log_path}")
+        return FluidState(t, U, gradP, vort, dudt)
+
+    def close(self, graceful: bool = True) -> None:
+        if self.proc is None:
+            return
+        try:
+            if graceful and self.proc.poll() is None:
+                self._send("stop")
+                self._expect("bye")
+                self.proc.wait(timeout=60)
+        except (SolverError, subprocess.TimeoutExpired, OSError):
+            pass
+        finally:
+            if self.proc.poll() is None:
+                self.proc.kill()
+                self.proc.wait()
+            for fd in (self._to, self._from_fd):
+                os.close(fd)
+            self._log.close()
+            self.proc = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *_):
+        self.close(graceful=exc_type is None)
+

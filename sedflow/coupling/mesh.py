@@ -1,0 +1,92 @@
+"""The CFD mesh as the coupler sees it: a rectilinear (possibly graded) box.
+
+The solver writes its cell centres and volumes at start-up; from them and the box
+bounds we rebuild the grid lines, so a particle's cell is found by three binary
+searches, whatever order blockMesh numbered the cells in.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Grid:
+    edges: tuple[np.ndarray, np.ndarray, np.ndarray]   # grid lines per axis
+    cell_id: np.ndarray        # (nx, ny, nz) -> OpenFOAM cell index
+    volume: np.ndarray         # (ncells,) m^3, OpenFOAM order
+    periodic: tuple[bool, bool, bool]
+
+    @property
+    def ncells(self) -> int:
+        return self.volume.size
+
+    @classmethod
+    def from_cells(cls, centres: np.ndarray, volume: np.ndarray, lo, hi, periodic) -> "Grid":
+        edges, index = [], []
+        for ax in range(3):
+            c = np.unique(np.round(centres[:, ax], 12))
+            e = np.empty(c.size + 1)
+            e[0] = lo[ax]
+            for i, ci in enumerate(c):       # centre is midway between its two grid lines
+                e[i + 1] = 2 * ci - e[i]
+            if abs(e[-1] - hi[ax]) > 1e-6 * (hi[ax] - lo[ax]):
+                raise ValueError(f"mesh is not rectilinear along axis {ax}: "
+                                 f"rebuilt top edge {e[-1]:g} != {hi[ax]:g}")
+            edges.append(e)
+            index.append(np.searchsorted(c, np.round(centres[:, ax], 12)))
+        shape = tuple(e.size - 1 for e in edges)
+        cell_id = np.full(shape, -1, dtype=np.int64)
+        cell_id[index[0], index[1], index[2]] = np.arange(centres.shape[0])
+        if (cell_id < 0).any() or np.prod(shape) != centres.shape[0]:
+            raise ValueError("mesh is not a full rectilinear box")
+        return cls(tuple(edges), cell_id, np.asarray(volume, float), tuple(periodic))
+
+    def locate(self, x: np.ndarray) -> np.ndarray:
+        """OpenFOAM cell index of each point (points outside are clamped to the box)."""
+        ijk = []
+        for ax in range(3):
+            e = self.edges[ax]
+            xa = x[:, ax]
+            if self.periodic[ax]:
+                xa = e[0] + np.mod(xa - e[0], e[-1] - e[0])
+            ijk.append(np.clip(np.searchsorted(e, xa, side="right") - 1, 0, e.size - 2))
+        return self.cell_id[ijk[0], ijk[1], ijk[2]]
+
+
+@dataclass
+class CouplingFields:
+    """What the fluid receives each exchange (per cell, OpenFOAM order)."""
+    eps_s: np.ndarray    # (n,)
+    Us: np.ndarray       # (n, 3) volume-averaged particle velocity (for continuity)
+    Ksl: np.ndarray      # (n,) implicit drag coefficient, kg m^-3 s^-1
+    Fexp: np.ndarray     # (n, 3) explicit force on the fluid, N m^-3
+
+
+def deposit_cell(grid: Grid, cells: np.ndarray, vp: np.ndarray, v: np.ndarray,
+                 K: np.ndarray, f_to_fluid: np.ndarray) -> CouplingFields:
+    """Cell-centre deposition of particle volume, velocity, drag coefficient and forces.
+
+    The fluid's drag source is Ksl (Us - U) + Fexp; with Us volume-weighted (as
+    continuity needs) Ksl*Us differs from sum(K v)/V where K varies inside a cell, so
+    the difference goes into Fexp: the fluid then receives exactly -sum(K (U_c - v)).
+    `f_to_fluid` is the sum of the explicit particle forces whose reaction the fluid
+    takes (N per particle); the fluid gets minus it.
+    """
+    n = grid.ncells
+    V = grid.volume
+
+    def per_cell(w):
+        return np.bincount(cells, weights=w, minlength=n)
+
+    def per_cell3(w):
+        return np.stack([per_cell(w[:, a]) for a in range(3)], axis=1)
+
+    vol = per_cell(vp)
+    eps_s = vol / V
+    Us = per_cell3(vp[:, None] * v) / np.where(vol > 0, vol, 1.0)[:, None]
+    Ksl = per_cell(K) / V
+    Fexp = (per_cell3(K[:, None] * v) / V[:, None] - Ksl[:, None] * Us
+            - per_cell3(f_to_fluid) / V[:, None])
+    return CouplingFields(eps_s, Us, Ksl, Fexp)

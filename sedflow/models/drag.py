@@ -1,0 +1,76 @@
+"""Drag laws, chosen by name in the case config (`coupling.drag`).
+
+Convention (one for all laws, so they can be swapped):
+    f_drag,i = K_i (U_f(x_i) - u_i),   K_i in kg/s,
+the force of the fluid on particle i *excluding* the pressure-gradient (buoyancy)
+force, which sedflow applies separately as -V_p grad(p) ("model A" of Gidaspow/Zhou et
+al. 2010: the fluid momentum equation carries eps_f grad(p)). Every law below returns
+K per particle from the slip speed |U_f - u|, the particle diameter d, the fluid
+fraction eps_f at the particle and the fluid's rho and nu. Re = |U_f - u| d / nu (no
+eps_f inside) unless a law says otherwise.
+
+Sources:
+- Schiller & Naumann (1933): Cd Re = 24 (1 + 0.15 Re^0.687), Cd = 0.44 for Re > 1000;
+  single particle, no eps_f dependence.
+- Syamlal & O'Brien (1993), as in the MFIX theory guide (DOE/METC-94/1004) and SediFoam:
+  beta = 3/4 Cd eps_s eps_f rho |ur| / (Vr^2 d), Cd = (0.63 + 4.8 sqrt(Vr/Re))^2, and
+  paper Eq. 3 f = Vp/(eps_f eps_s) beta ur, so K = Vp * 3/4 Cd rho |ur| / (Vr^2 d):
+  eps_s cancels, which keeps K finite for an isolated particle. Vr -> 1 as eps_f -> 1
+  (Dallavalle's single-particle Cd); as Re -> 0, K -> 3 pi mu d * 0.96 (4.8^2/24).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+DRAG_LAWS: dict[str, type["DragLaw"]] = {}
+
+
+def register(name: str):
+    def deco(cls):
+        cls.name = name
+        DRAG_LAWS[name] = cls
+        return cls
+    return deco
+
+
+def make(name: str) -> "DragLaw":
+    return DRAG_LAWS[name]()
+
+
+class DragLaw:
+    name = "?"
+
+    def coefficient(self, slip: np.ndarray, d: np.ndarray, eps_f: np.ndarray,
+                    rho: float, nu: float) -> np.ndarray:
+        """K (kg/s) for each particle."""
+        raise NotImplementedError
+
+
+def _reynolds(slip, d, nu):
+    # A tiny floor keeps Re^-x finite for a particle at rest relative to the fluid.
+    return np.maximum(np.asarray(slip, float) * d / nu, 1e-12)
+
+
+@register("schiller_naumann")
+class SchillerNaumann(DragLaw):
+    def coefficient(self, slip, d, eps_f, rho, nu):
+        re = _reynolds(slip, d, nu)
+        stokes = 3 * math.pi * rho * nu * d                      # Cd Re / 24 = 1
+        cd_re_24 = np.where(re < 1000, 1 + 0.15 * re ** 0.687, 0.44 * re / 24)
+        return stokes * cd_re_24
+
+
+@register("syamlal_obrien")
+class SyamlalOBrien(DragLaw):
+    def coefficient(self, slip, d, eps_f, rho, nu):
+        re = _reynolds(slip, d, nu)
+        e = np.asarray(eps_f, float)
+        a = e ** 4.14
+        b = np.where(e <= 0.85, 0.8 * e ** 1.28, e ** 2.65)
+        vr = 0.5 * (a - 0.06 * re + np.sqrt((0.06 * re) ** 2 + 0.12 * re * (2 * b - a) + a ** 2))
+        cd = (0.63 + 4.8 * np.sqrt(vr / re)) ** 2
+        vp = math.pi / 6 * d ** 3
+        # 3/4 Cd rho |ur| / (Vr^2 d) * Vp, written with Re to stay finite at zero slip
+        return vp * 0.75 * cd * rho * (re * nu / d) / (vr ** 2 * d)
