@@ -8,7 +8,7 @@ surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA));
 if (ddtCorr)
 {
     // Rhie-Chow-type time-derivative correction based on the volumetric flux
-    phiHbyA += fvc::interpolate(rAU)*fvc::ddtCorr(U, phiU);
+    phiHbyA += fvc::interpolate(voidfraction*rAU)*fvc::ddtCorr(U, phiU);
 }
 
 const surfaceScalarField voidfractionf(fvc::interpolate(voidfraction));

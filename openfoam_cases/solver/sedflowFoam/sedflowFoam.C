@@ -1,0 +1,220 @@
+/*---------------------------------------------------------------------------*\
+Application
+    sedflowFoam
+
+Description
+    Transient incompressible PIMPLE/PISO solver for the locally averaged
+    (Anderson-Jackson, "model A") fluid equations of CFD-DEM, coupled to a
+    Python driver through files and two FIFOs in exchangeDir:
+
+      startup : write mesh.bin (C, V) and from_fluid.bin; send "ready <t>"
+      "step k": read to_fluid.bin (eps_s, Us, Ksl, Fexp), advance nSubSteps
+                time steps, write from_fluid.bin (U, rho grad p, curl U,
+                DU/Dt); send "done k <t> <computeSecondsTotal>"
+      "stop"  : write the current time, send "bye <t>", exit 0
+      EOF     : the driver died; exit 3
+
+    p is kinematic (p/rho) without the hydrostatic part. Settings are in
+    constant/couplingProperties: rho, nSubSteps, exchangeDir, epsSMax.
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "singlePhaseTransportModel.H"
+#include "turbulentTransportModel.H"
+#include "pimpleControl.H"
+#include "fvOptions.H"
+#include "zeroGradientFvPatchFields.H"
+#include "fixedValueFvPatchFields.H"
+#include "couplingIO.H"
+
+#include <chrono>
+#include <csignal>
+#include <sstream>
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+int main(int argc, char *argv[])
+{
+    argList::addNote
+    (
+        "CFD-DEM fluid solver (locally averaged incompressible N-S),"
+        " driven by the sedflow Python coupler through FIFOs."
+    );
+
+    #include "setRootCaseLists.H"
+    #include "createTime.H"
+    #include "createMesh.H"
+
+    pimpleControl pimple(mesh);
+
+    #include "createFields.H"
+
+    turbulence->validate();
+
+    // A dead reader on foam2py must give an error, not a silent SIGPIPE kill
+    std::signal(SIGPIPE, SIG_IGN);
+
+    sedflow::CouplingIO io(mesh, exchangeDir);
+    const label n = mesh.nCells();
+
+    // Python-side fields -> solver fields
+    auto readToFluid = [&]()
+    {
+        std::vector<double> buf;
+        io.readFile("to_fluid.bin", 8, buf);
+        const label N = io.nGlobal();
+
+        scalarField epsS(n);
+        io.scatter(buf, 0, 1, epsS);
+        // eps_f = 1 - eps_s, limited to [1 - epsSMax, 1]
+        voidfraction.primitiveFieldRef() =
+            min(max(1.0 - epsS, 1.0 - epsSMax), 1.0);
+        voidfraction.correctBoundaryConditions();
+
+        io.scatter(buf, N, 3, sedflow::flat(Us.primitiveFieldRef()));
+        Us.correctBoundaryConditions();
+
+        io.scatter(buf, 4*N, 1, Ksl.primitiveFieldRef());
+        Ksl.correctBoundaryConditions();
+
+        io.scatter(buf, 5*N, 3, sedflow::flat(Fexp.primitiveFieldRef()));
+        Fexp.correctBoundaryConditions();
+
+        phiUs = fvc::flux((1.0 - voidfraction)*Us);
+    };
+
+    // Solver fields -> Python
+    auto writeFromFluid = [&]()
+    {
+        const volVectorField gradP(rho*fvc::grad(p));
+        const volVectorField vorticity(fvc::curl(U));
+        const volVectorField DUDt
+        (
+            fvc::ddt(U)
+          + fvc::div(phiU, U, "div(phi,U)")
+          - fvc::div(phiU)*U
+        );
+        std::vector<double> buf;
+        io.gather(sedflow::flat(U.primitiveField()), 3, buf);
+        io.gather(sedflow::flat(gradP.primitiveField()), 3, buf);
+        io.gather(sedflow::flat(vorticity.primitiveField()), 3, buf);
+        io.gather(sedflow::flat(DUDt.primitiveField()), 3, buf);
+        io.writeFile("from_fluid.bin", buf);
+    };
+
+    auto timeStr = [&]()
+    {
+        std::ostringstream os;
+        os.precision(12);
+        os << runTime.value();
+        return os.str();
+    };
+
+    // Startup: mesh, initial fields, ready
+    {
+        std::vector<double> buf;
+        io.gather(sedflow::flat(mesh.C().primitiveField()), 3, buf);
+        io.gather(mesh.V(), 1, buf);
+        io.writeFile("mesh.bin", buf);
+    }
+    writeFromFluid();
+    io.sendLine("ready " + timeStr());
+
+    const bool ddtCorr = pimple.dict().lookupOrDefault<bool>("ddtCorr", true);
+    bool running = true;   // false once endTime is passed (keep answering)
+    double computeSeconds = 0;
+
+    Info<< "\nWaiting for the coupler in " << exchangeDir << nl << endl;
+
+    std::string line;
+    while (true)
+    {
+        if (!io.readLine(line))
+        {
+            Info<< "sedflowFoam: EOF on py2foam.fifo (driver gone), exiting"
+                << endl;
+            Pstream::exit(3);
+        }
+
+        std::istringstream cmd(line);
+        std::string word;
+        cmd >> word;
+
+        if (word == "stop")
+        {
+            runTime.writeNow();
+            io.sendLine("bye " + timeStr());
+            Info<< "End\n" << endl;
+            return 0;
+        }
+        else if (word != "step")
+        {
+            FatalErrorInFunction
+                << "Unknown coupling command '" << line << "'"
+                << exit(FatalError);
+        }
+
+        long long k = 0;
+        cmd >> k;
+
+        const auto t0 = std::chrono::steady_clock::now();
+
+        // Set before the sub-steps: eps_f is held constant over the
+        // interval, so the eps_f time derivative does not enter.
+        readToFluid();
+
+        for (label sub = 0; sub < nSubSteps; ++sub)
+        {
+            if (running && !runTime.run())
+            {
+                running = false;
+                Info<< "endTime reached: continuing as long as the coupler"
+                    << " asks" << endl;
+            }
+
+            ++runTime;
+
+            Info<< "Time = " << runTime.timeName() << nl << endl;
+
+            while (pimple.loop())
+            {
+                #include "UEqn.H"
+
+                while (pimple.correct())
+                {
+                    #include "pEqn.H"
+                }
+
+                if (pimple.turbCorr())
+                {
+                    laminarTransport.correct();
+                    turbulence->correct();
+                }
+            }
+
+            runTime.write();
+            runTime.printExecutionTime(Info);
+        }
+
+        writeFromFluid();
+
+        computeSeconds += std::chrono::duration<double>
+        (
+            std::chrono::steady_clock::now() - t0
+        ).count();
+
+        std::ostringstream os;
+        os.precision(12);
+        os << "done " << k << ' ' << runTime.value() << ' ' << computeSeconds;
+        if (!io.sendLine(os.str()))
+        {
+            Info<< "sedflowFoam: cannot write foam2py.fifo, exiting" << endl;
+            Pstream::exit(3);
+        }
+    }
+
+    return 0;
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,73 @@
+"""Render a run folder from a case config and the templates.
+
+runs/<case>/
+  case.yaml        resolved config (what `sedflow run` reads)
+  metadata.json    derived quantities (Ga, contact time, damping, ...) and versions
+  fluid/           OpenFOAM case (templates/openfoam)
+  dem/in.liggghts  LIGGGHTS input (liggghts_inputs/<template>.in.j2)
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import jinja2
+import yaml
+
+from sedflow.config import CaseConfig
+
+ROOT = Path(__file__).resolve().parent.parent
+TEMPLATES = ROOT / "templates"
+DEM_TEMPLATES = ROOT / "liggghts_inputs"
+
+
+def _next_prime(n: int) -> int:
+    # LIGGGHTS wants its random seeds prime and > 10000.
+    n = max(n, 10007)
+    while any(n % p == 0 for p in range(2, int(math.isqrt(n)) + 1)):
+        n += 1
+    return n
+
+
+def context(cfg: CaseConfig) -> dict:
+    g = cfg.gravity
+    g_mag = math.sqrt(sum(c * c for c in g))
+    cyclic = []
+    for ax, (a, b) in ((0, ("left", "right")), (2, ("front", "back"))):
+        if cfg.domain.periodic[ax]:
+            cyclic += [a, b]
+    ctx = cfg.model_dump()
+    ctx.update(
+        c={**cfg.contact.model_dump(), **cfg.contact_model.summary()},
+        cfd_steps_per_exchange=cfg.cfd_steps_per_exchange,
+        g_mag=g_mag, g_dir=[c / g_mag for c in g],
+        cyclic_patches=cyclic,
+        seed=_next_prime(cfg.particles.placement.seed),
+        thermo_every=max(1, cfg.coupling.dem_steps_per_exchange * 1000),
+    )
+    return ctx
+
+
+def _env(folder: Path) -> jinja2.Environment:
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(folder)),
+                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                              trim_blocks=True, lstrip_blocks=True)
+
+
+def render(cfg: CaseConfig, run_dir: Path) -> Path:
+    run_dir = Path(run_dir)
+    ctx = context(cfg)
+    foam = TEMPLATES / "openfoam"
+    env = _env(foam)
+    for src in sorted(p for p in foam.rglob("*") if p.is_file()):
+        rel = src.relative_to(foam)
+        out = run_dir / "fluid" / rel
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(env.get_template(rel.as_posix()).render(ctx))
+    (run_dir / "dem").mkdir(parents=True, exist_ok=True)
+    (run_dir / "dem" / "in.liggghts").write_text(
+        _env(DEM_TEMPLATES).get_template(f"{cfg.template}.in.j2").render(ctx))
+    (run_dir / "case.yaml").write_text(yaml.safe_dump(json.loads(cfg.model_dump_json()), sort_keys=False))
+    (run_dir / "metadata.json").write_text(json.dumps({"case": cfg.name, **cfg.derived()}, indent=2))
+    return run_dir

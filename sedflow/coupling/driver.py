@@ -1,0 +1,152 @@
+"""The coupled CFD-DEM run: both solvers start once and alternate exchanges.
+
+Each exchange k (interval dt_x = N DEM steps = M CFD steps), as in the paper's algorithm:
+  1. DEM advance: LIGGGHTS integrates N steps with the fluid forces held fixed;
+  2. particles -> mesh: eps_s, Us, the implicit drag coefficient Ksl and the explicit
+     force on the fluid, from the new particle state and the last fluid field;
+  3. fluid step(s): OpenFOAM advances M steps of the locally averaged equations;
+  4. fluid -> particles: the new fluid velocity (and grad p, ...) at each particle;
+  5. forces: drag K (U_f - u) with the same K the fluid used implicitly, plus the
+     explicit forces, handed to LIGGGHTS for the next interval.
+The fluid's drag source is then exactly minus the particles' drag (checked each
+exchange and recorded in output/particles.h5).
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sedflow.config import CaseConfig, load_case
+from sedflow.coupling.dem import make_transport
+from sedflow.coupling.fluid import FluidSolver, FluidState
+from sedflow.coupling.mesh import Grid, deposit_cell
+from sedflow.coupling.record import Recorder
+from sedflow.models import drag as drag_laws
+from sedflow.models import forces as force_models
+
+
+@dataclass
+class Forces:
+    drag: np.ndarray       # (n, 3) N
+    explicit: np.ndarray   # (n, 3) N, all non-drag fluid forces
+    to_fluid: np.ndarray   # (n, 3) N, the part of `explicit` whose reaction the fluid takes
+
+    @property
+    def total(self):
+        return self.drag + self.explicit
+
+
+class Coupler:
+    """Computes what each solver needs from the other one (steps 2, 4, 5)."""
+
+    def __init__(self, cfg: CaseConfig, grid: Grid):
+        self.cfg, self.grid = cfg, grid
+        self.drag = drag_laws.make(cfg.coupling.drag)
+        self.forces = force_models.make(cfg.coupling.forces)
+        self.props = force_models.FluidProps(cfg.fluid.rho, cfg.fluid.nu, cfg.gravity)
+        self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
+
+    def sample(self, cells: np.ndarray, flow: FluidState) -> force_models.FluidAtParticles:
+        eps_f = 1.0 - np.minimum(self.eps_s[cells], self.cfg.coupling.eps_s_max)
+        return force_models.FluidAtParticles(flow.U[cells], flow.gradP[cells],
+                                             flow.vorticity[cells], flow.DUDt[cells], eps_f)
+
+    def to_mesh(self, p, flow: FluidState):
+        """Step 2. Returns the fields for the fluid and what step 5 needs."""
+        d = 2 * p.radius
+        cells = self.grid.locate(p.x)
+        at_p = self.sample(cells, flow)
+        K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
+                                  self.props.rho, self.props.nu)
+        explicit = np.zeros_like(p.v)
+        to_fluid = np.zeros_like(p.v)
+        for f in self.forces:
+            fi = f(d, p.v, at_p, self.props)
+            explicit += fi
+            if f.to_fluid:
+                to_fluid += fi
+        fields = deposit_cell(self.grid, cells, np.pi / 6 * d ** 3, p.v, K, to_fluid)
+        self.eps_s = fields.eps_s
+        return fields, (cells, K, explicit, to_fluid)
+
+    @staticmethod
+    def particle_forces(p, flow: FluidState, pending) -> Forces:
+        """Step 5: drag with the new fluid velocity and the K the fluid used."""
+        cells, K, explicit, to_fluid = pending
+        return Forces(K[:, None] * (flow.U[cells] - p.v), explicit, to_fluid)
+
+    def momentum_to_fluid(self, fields, flow: FluidState) -> np.ndarray:
+        """Force (N) the fluid received through its coupling source this exchange."""
+        src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp
+        return (src * self.grid.volume[:, None]).sum(axis=0)
+
+
+class Progress:
+    def __init__(self, name: str, t_end: float, interval: float):
+        self.name, self.t_end, self.interval = name, t_end, interval
+        self.t0 = self.last = time.monotonic()
+
+    def update(self, t_sim: float, k: int, n: int, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self.last < self.interval:
+            return
+        self.last = now
+        wall = now - self.t0
+        speed = t_sim / wall if wall > 0 else 0.0
+        eta = (self.t_end - t_sim) / speed if speed > 0 else float("inf")
+        print(f"[{self.name}] t = {t_sim:.4f}/{self.t_end:g} s  exchange {k}/{n}  "
+              f"{speed:.3g} sim-s/wall-s  wall {wall:.0f} s  ETA {eta:.0f} s", flush=True)
+
+
+def run_case(run_dir: Path, transport: str | None = None) -> dict:
+    """Run the coupled simulation of a rendered run folder; returns the timing summary."""
+    run_dir = Path(run_dir).resolve()
+    cfg = load_case(run_dir / "case.yaml")
+    transport = transport or cfg.dem.transport
+    out = run_dir / "output"
+    out.mkdir(exist_ok=True)
+    n_x = cfg.n_exchanges
+    N = cfg.coupling.dem_steps_per_exchange
+    progress = Progress(cfg.name, cfg.coupling.end_time, cfg.output.progress_interval)
+    wall0 = time.monotonic()
+    fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout)
+    dem = make_transport(transport, run_dir / "dem" / "in.liggghts", run_dir / "dem",
+                         run_dir / "dem" / "log.liggghts", cfg.coupling.timeout, N)
+    with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval) as rec:
+        flow = fluid.start()
+        dem.start()
+        lo, hi = np.zeros(3), np.array(cfg.domain.size)
+        grid = Grid.from_cells(fluid.centres, fluid.volumes, lo, hi, cfg.domain.periodic)
+        coupler = Coupler(cfg, grid)
+        p = dem.state()
+        _, pending = coupler.to_mesh(p, flow)      # forces for the first interval
+        forces = coupler.particle_forces(p, flow, pending)
+        rec.write(0, p, forces, np.zeros(3))
+        loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
+        for k in range(1, n_x + 1):
+            dem.set_forces(p.ids, forces.total)
+            dem.advance(N)                                      # 1
+            p = dem.state()
+            fields, pending = coupler.to_mesh(p, flow)          # 2
+            flow = fluid.step(k, fields)                        # 3
+            forces = coupler.particle_forces(p, flow, pending)  # 4, 5
+            rec.write(k, p, forces, coupler.momentum_to_fluid(fields, flow))
+            progress.update(p.time, k, n_x)
+        progress.update(p.time, n_x, n_x, force=True)
+        # The overhead ratio compares the exchange loop's wall time with the time the two
+        # solvers spent computing in it (start-up and insertion are reported apart).
+        loop = time.monotonic() - loop0
+        solvers = (dem.compute_seconds - dem0) + (fluid.compute_seconds - fluid0)
+        timing = {"transport": transport, "exchanges": n_x, "loop_wall_seconds": loop,
+                  "dem_compute_seconds": dem.compute_seconds - dem0,
+                  "fluid_compute_seconds": fluid.compute_seconds - fluid0,
+                  "solvers_seconds": solvers, "overhead_ratio": loop / solvers,
+                  "seconds_per_exchange": loop / n_x,
+                  "coupler_seconds_per_exchange": (loop - solvers) / n_x}
+    timing["total_wall_seconds"] = time.monotonic() - wall0
+    (out / "timing.json").write_text(json.dumps(timing, indent=2))
+    return timing

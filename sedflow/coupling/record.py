@@ -1,0 +1,50 @@
+"""Particle records of a coupled run in HDF5 (output/particles.h5).
+
+Datasets, one row per record: exchange, time, x (n,3), v (n,3), f_drag (n,3),
+f_explicit (n,3); and for every exchange: momentum/fluid and momentum/particles, the
+coupling force (N) each side received (their sum is zero up to round-off).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+
+class Recorder:
+    def __init__(self, path: Path, interval: int):
+        self.path, self.interval = Path(path), interval
+        self.h5 = None
+
+    def __enter__(self):
+        self.h5 = h5py.File(self.path, "w")
+        return self
+
+    def __exit__(self, *_):
+        self.h5.close()
+
+    def _append(self, name: str, value) -> None:
+        value = np.asarray(value, dtype=float)
+        if name not in self.h5:
+            self.h5.create_dataset(name, shape=(0,) + value.shape, maxshape=(None,) + value.shape,
+                                   chunks=(max(1, 4096 // max(1, value.size)),) + value.shape)
+        ds = self.h5[name]
+        ds.resize(ds.shape[0] + 1, axis=0)
+        ds[-1] = value
+
+    def write(self, k: int, p, forces, to_fluid: np.ndarray) -> None:
+        if "ids" not in self.h5:
+            self.h5["ids"] = p.ids
+            self.h5["type"] = p.type
+            self.h5["radius"] = p.radius
+        # the particles' share of the coupling force: drag plus what the fluid reacts to
+        self._append("momentum/fluid", to_fluid)
+        self._append("momentum/particles", (forces.drag + forces.to_fluid).sum(axis=0))
+        if k % self.interval == 0:
+            self._append("exchange", k)
+            self._append("time", p.time)
+            self._append("x", p.x)
+            self._append("v", p.v)
+            self._append("f_drag", forces.drag)
+            self._append("f_explicit", forces.explicit)
