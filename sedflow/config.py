@@ -206,13 +206,14 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
-def load_case(path: Path, name: str | None = None) -> CaseConfig:
-    """Load one case: from a catalogue (path + name) or from a run folder's case.yaml."""
+def load_case(path: Path, name: str | None = None, overrides: dict | None = None) -> CaseConfig:
+    """Load one case: from a catalogue (path + name, optional overrides) or from a run
+    folder's case.yaml (path alone)."""
     path = Path(path)
     if name is not None:
         cat = load_catalogue(path)
         if name not in cat:
             raise ConfigError(f"{path}: no case '{name}'; known cases: {', '.join(sorted(cat))}")
-        return parse_case(cat[name], name)
+        return parse_case(_merge(cat[name], overrides or {}), name)
     with open(path) as fh:
         return parse_case(yaml.safe_load(fh))

@@ -1,0 +1,1 @@
+"""Analyses of sedflow runs (installed as sedflow.analysis)."""

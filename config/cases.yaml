@@ -1,0 +1,35 @@
+# sedflow case catalogue. A case is one entry under `cases`; it is merged over `defaults`.
+# Units: SI. y is vertical (gravity along -y); x is the flow direction.
+defaults:
+  fluid: {rho: 1000.0, nu: 1.0e-6, timestep: 1.0e-4, turbulence: laminar}
+  particles: {diameter: 5.0e-4, density: 2500.0}
+  contact: {stiffness: 20.0, restitution: 0.3, friction: 0.4}
+  dem: {timestep: 5.0e-6, transport: library}
+  coupling: {dem_steps_per_exchange: 20, drag: schiller_naumann,
+             forces: [pressure_gradient, buoyancy]}
+
+cases:
+  # Issue 2 validation: one glass bead settling in still water (periodic in x, z).
+  # Cells of 4 dp; the bead falls down a column of cell centres.
+  settling:
+    domain: {size: [0.016, 0.048, 0.016], cells: [8, 24, 8]}
+    particles: {count: 1, placement: {kind: single, position: [0.009, 0.0445, 0.009]}}
+    coupling: {end_time: 0.45}
+    fluid: {write_interval: 0.05}
+    output: {particle_interval: 10}
+
+  # A small cloud settling onto the bottom wall: collisions and coupling together.
+  cloud:
+    domain: {size: [0.008, 0.016, 0.008], cells: [4, 8, 4]}
+    particles: {count: 60, placement: {kind: random, region: [0, 0.008, 0.006, 0.014, 0, 0.008]}}
+    dem: {timestep: 4.0e-6}
+    coupling: {end_time: 0.2, dem_steps_per_exchange: 25}
+    output: {particle_interval: 5}
+
+  # Overhead benchmark: Case-1a-sized (9,341 grains, 16 x 100 x 4 cells).
+  bench_overhead:
+    domain: {size: [0.016, 0.016, 0.008], cells: [16, 100, 4]}
+    particles: {count: 9341, placement: {kind: random, region: [0, 0.016, 0.0, 0.0145, 0, 0.008]}}
+    dem: {timestep: 5.0e-6}
+    coupling: {end_time: 0.03, dem_steps_per_exchange: 20}
+    output: {particle_interval: 100, progress_interval: 10}

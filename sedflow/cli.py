@@ -1,0 +1,87 @@
+"""Command line: `sedflow prepare|mesh|run|settling-metrics`. Snakemake calls these."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from sedflow.config import ConfigError, load_case
+
+
+def _prepare(a):
+    import yaml
+    from sedflow.case import render
+    over: dict = {}
+    for item in a.set or []:   # key.sub=value (a YAML value) on top of the catalogue entry
+        key, _, val = item.partition("=")
+        *path, leaf = key.split(".")
+        node = over
+        for part in path:
+            node = node.setdefault(part, {})
+        node[leaf] = yaml.safe_load(val)
+    render(load_case(Path(a.catalogue), a.case, over), Path(a.run_dir))
+    print(f"prepared {a.run_dir}")
+
+
+def _mesh(a):
+    from sedflow.foam import run_utility
+    run_utility(["blockMesh"], Path(a.run_dir) / "fluid", "log.blockMesh")
+    print(f"meshed {a.run_dir}/fluid")
+
+
+def _run(a):
+    from sedflow.coupling.driver import run_case
+    timing = run_case(Path(a.run_dir), a.transport)
+    print(json.dumps(timing, indent=2))
+
+
+def _metrics(a):
+    from sedflow.analysis import cloud, settling
+    m = {"settling": settling.settling_metrics, "cloud": cloud.cloud_metrics}[a.kind](Path(a.run_dir))
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(a.out).write_text(json.dumps(m, indent=2))
+    print(json.dumps(m, indent=2))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="sedflow", description=__doc__)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("prepare", help="render a run folder from a catalogue entry")
+    p.add_argument("case")
+    p.add_argument("run_dir")
+    p.add_argument("--catalogue", default="config/cases.yaml")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a config entry, e.g. --set domain.cells=[4,15,4]")
+    p.set_defaults(func=_prepare)
+    p = sub.add_parser("mesh", help="build the OpenFOAM mesh (blockMesh)")
+    p.add_argument("run_dir")
+    p.set_defaults(func=_mesh)
+    p = sub.add_parser("run", help="run the coupled simulation")
+    p.add_argument("run_dir")
+    p.add_argument("--transport", choices=["library", "files"])
+    p.set_defaults(func=_run)
+    for kind, what in (("settling", "terminal velocity vs Schiller-Naumann"),
+                       ("cloud", "momentum balance, collisions, rest on the bottom")):
+        p = sub.add_parser(f"{kind}-metrics", help=what)
+        p.add_argument("run_dir")
+        p.add_argument("out")
+        p.set_defaults(func=_metrics, kind=kind)
+    a = ap.parse_args(argv)
+    try:
+        a.func(a)
+    except ConfigError as e:
+        print(f"sedflow: config error: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # noqa: BLE001 - solver failures end the run with their log path
+        from sedflow.coupling.exchange import SolverError
+        from sedflow.coupling.dem import DEMError
+        if isinstance(e, (SolverError, DEMError, RuntimeError, FileNotFoundError)):
+            print(f"sedflow: {type(e).__name__}: {e}", file=sys.stderr)
+            return 1
+        raise
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
