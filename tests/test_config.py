@@ -1,0 +1,60 @@
+"""Bad input is refused before any solver starts, with the key named."""
+import copy
+
+import pytest
+import yaml
+
+from sedflow.config import ConfigError, load_catalogue, parse_case
+
+CAT = load_catalogue("config/cases.yaml")
+
+
+def settling(**changes):
+    data = copy.deepcopy(CAT["settling"])
+    for key, value in changes.items():
+        node = data
+        *path, leaf = key.split("__")
+        for p in path:
+            node = node[p]
+        if value is None:
+            del node[leaf]
+        else:
+            node[leaf] = value
+    return data
+
+
+def test_catalogue_cases_parse():
+    for name, data in CAT.items():
+        parse_case(data, name)
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"fluid__nu": None}, "fluid.nu"),
+    ({"fluid__nu": "water"}, "fluid.nu"),
+    ({"coupling__dem_steps_per_exchange": 2.5}, "coupling.dem_steps_per_exchange"),
+    ({"coupling__dem_steps_per_exchange": 30}, "coupling.dem_steps_per_exchange"),  # 1.5 CFD steps
+    ({"dem__timestep": 5e-5}, "dem.timestep"),   # above tc/10 = 2.15e-5 s
+    ({"coupling__drag": "stokes_typo"}, "coupling.drag"),
+    ({"domain__cells": [8, 24]}, "domain.cells"),
+    ({"particles__colour": "red"}, "particles.colour"),
+])
+def test_bad_input_names_the_key(changes, key):
+    with pytest.raises(ConfigError) as err:
+        parse_case(settling(**changes), "settling")
+    msg = str(err.value)
+    assert key in msg and "\n" not in msg, msg
+
+
+def test_timestep_error_says_the_limit():
+    with pytest.raises(ConfigError, match=r"at most 2.15e-05"):
+        parse_case(settling(dem__timestep=5e-5), "settling")
+
+
+def test_cli_refuses_bad_case_before_solvers(tmp_path, capsys):
+    from sedflow.cli import main
+    bad = {"cases": {"x": settling(fluid__timestep=None)}}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(bad))
+    rc = main(["prepare", "x", str(tmp_path / "run"), "--catalogue", str(tmp_path / "c.yaml")])
+    assert rc == 2
+    assert "fluid.timestep" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
