@@ -1,0 +1,118 @@
+"""Real coupled runs (LIGGGHTS + sedflowFoam through the driver), kept short."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from sedflow.case import render
+from sedflow.config import load_case
+from sedflow.coupling.driver import run_case
+from sedflow.coupling.exchange import SolverError
+from sedflow.foam import run_utility
+
+
+def prepare(tmp_path, case, name=None, **over):
+    run = tmp_path / (name or case)
+    render(load_case("config/cases.yaml", case, over), run)
+    run_utility(["blockMesh"], run / "fluid", "log.blockMesh")
+    return run
+
+
+def short_settling(tmp_path, name, transport):
+    return prepare(tmp_path, "settling", name, dem={"transport": transport},
+                   coupling={"end_time": 0.02}, output={"particle_interval": 1})
+
+
+@pytest.fixture(scope="module")
+def two_transports(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("coupled")
+    out = {}
+    for transport in ("library", "files"):
+        run = short_settling(tmp, transport, transport)
+        out[transport] = (run, run_case(run))
+    return out
+
+
+def test_transports_give_the_same_trajectories(two_transports):
+    (lib, _), (files, _) = two_transports["library"], two_transports["files"]
+    with h5py.File(lib / "output/particles.h5") as a, h5py.File(files / "output/particles.h5") as b:
+        assert a["x"].shape == b["x"].shape and a["x"].shape[0] == 201
+        np.testing.assert_allclose(a["x"][:], b["x"][:], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(a["v"][:], b["v"][:], rtol=1e-12, atol=1e-18)
+        assert a["v"][-1, 0, 1] < -0.01      # it is falling
+
+
+def test_fluid_receives_minus_the_particle_force(two_transports):
+    run, _ = two_transports["library"]
+    with h5py.File(run / "output/particles.h5") as h5:
+        fluid, parts = h5["momentum/fluid"][1:], h5["momentum/particles"][1:]
+    assert np.abs(parts[:, 1]).max() > 1e-8          # a real drag force, N
+    np.testing.assert_allclose(fluid, -parts, rtol=0, atol=1e-12 * np.abs(parts).max())
+
+
+def test_timing_reports_both_solvers(two_transports):
+    for _, timing in two_transports.values():
+        assert timing["exchanges"] == 200
+        assert timing["dem_compute_seconds"] > 0 and timing["fluid_compute_seconds"] > 0
+        assert timing["overhead_ratio"] >= 1.0
+
+
+def test_progress_line_and_cli(tmp_path):
+    run = short_settling(tmp_path, "cli", "library")
+    res = subprocess.run([sys.executable, "-m", "sedflow.cli", "run", str(run)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "[settling] t = 0.0200/0.02 s" in res.stdout and "ETA" in res.stdout
+    assert json.loads((run / "output/timing.json").read_text())["exchanges"] == 200
+
+
+def _run_and_sabotage(run, action, after=1.0):
+    """Run the case while `action(pid)` hits sedflowFoam `after` seconds in."""
+    def saboteur():
+        time.sleep(after)
+        pid = int(subprocess.run(["pgrep", "-f", f"sedflowFoam -case {run}/fluid"],
+                                 capture_output=True, text=True).stdout.split()[0])
+        action(pid)
+    th = threading.Thread(target=saboteur)
+    th.start()
+    try:
+        with pytest.raises(SolverError) as err:
+            run_case(run)
+    finally:
+        th.join()
+    return str(err.value)
+
+
+def test_fluid_crash_stops_the_run_with_its_log(tmp_path):
+    run = prepare(tmp_path, "settling", coupling={"end_time": 5.0})
+    msg = _run_and_sabotage(run, lambda pid: os.kill(pid, signal.SIGKILL))
+    assert "OpenFOAM" in msg and "log.sedflowFoam" in msg
+    assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1  # none left
+    with h5py.File(run / "output/particles.h5") as h5:   # what was computed is kept
+        assert h5["time"].shape[0] > 1
+
+
+def test_fluid_hang_times_out(tmp_path):
+    run = prepare(tmp_path, "settling", coupling={"end_time": 5.0, "timeout": 2.0})
+    msg = _run_and_sabotage(run, lambda pid: os.kill(pid, signal.SIGSTOP))
+    assert "did not answer within 2 s" in msg and "log.sedflowFoam" in msg
+    assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1
+
+
+@pytest.mark.parametrize("transport", ["library", "files"])
+def test_dem_failure_stops_the_fluid(tmp_path, transport):
+    from sedflow.coupling.dem import DEMError
+    run = prepare(tmp_path, "settling", dem={"transport": transport})
+    script = run / "dem" / "in.liggghts"
+    script.write_text(script.read_text() + "\nfix broken all no_such_fix_style\n")
+    with pytest.raises(DEMError) as err:
+        run_case(run)
+    assert "log.liggghts" in str(err.value)
+    assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1
