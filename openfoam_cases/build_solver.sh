@@ -14,8 +14,11 @@
 # binaries are on PATH in /usr/bin, libraries in /usr/lib):
 #   export WM_PROJECT_DIR=/usr/share/openfoam
 # Nothing else is required (no LD_LIBRARY_PATH: libs are in /usr/lib, and
-# /usr/lib/libPstream.so is the MPI one). Parallel:
+# /usr/lib/libPstream.so is the MPI one). Parallel (after decomposePar; only
+# rank 0 talks to the FIFOs, arrays are in global cell order):
 #   mpirun --allow-run-as-root -np N $PREFIX/bin/sedflowFoam -parallel
+# fvSchemes needs the usual pimpleFoam entries div(phi,U),
+# div((nuEff*dev2(T(grad(U))))) and, for LES kEqn, div(phiU,k).
 set -euo pipefail
 
 PREFIX=${1:?usage: build_solver.sh PREFIX}

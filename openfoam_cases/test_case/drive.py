@@ -57,6 +57,21 @@ class Pipe:
         line, self.buf = self.buf.split(b"\n", 1)
         return line.decode()
 
+def write_les(case):
+    """Switch the case to LES kEqn (Yoshizawa one-equation SGS model)."""
+    hdr = "FoamFile {{ version 2.0; format ascii; class {}; object {}; }}\n"
+    with open(os.path.join(case, "constant", "turbulenceProperties"), "w") as f:
+        f.write(hdr.format("dictionary", "turbulenceProperties") +
+                "simulationType LES;\nLES { LESModel kEqn; turbulence on; printCoeffs on;"
+                " delta cubeRootVol; cubeRootVolCoeffs { deltaCoeff 1; } }\n")
+    for name, dims, val, wall in (("k", "[0 2 -2 0 0 0 0]", "1e-6", "fixedValue; value uniform 0"),
+                                  ("nut", "[0 2 -1 0 0 0 0]", "0", "zeroGradient")):
+        with open(os.path.join(case, "0", name), "w") as f:
+            f.write(hdr.format("volScalarField", name) +
+                    f"dimensions {dims};\ninternalField uniform {val};\nboundaryField {{\n"
+                    f"  \"(bottom|top)\" {{ type {wall}; }}\n"
+                    "  \"(left|right|front|back)\" { type cyclic; }\n}\n")
+
 def sh(cmd, cwd, log):
     with open(os.path.join(cwd, log), "w") as f:
         subprocess.run(cmd, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, check=True)
@@ -68,10 +83,12 @@ def main():
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--solver", default="/opt/sedflow/bin/sedflowFoam")
     ap.add_argument("--workdir", default="/tmp/sedflow_test")
+    ap.add_argument("--les", action="store_true", help="LES kEqn instead of laminar")
     a = ap.parse_args()
     os.environ.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
 
-    case = os.path.join(a.workdir, a.scenario + ("" if a.np == 1 else f"_np{a.np}"))
+    case = os.path.join(a.workdir, a.scenario + ("" if a.np == 1 else f"_np{a.np}")
+                        + ("_les" if a.les else ""))
     shutil.rmtree(case, ignore_errors=True)
     os.makedirs(case)
     for d in ("system", "constant"):
@@ -82,6 +99,8 @@ def main():
             f.write("FoamFile { version 2.0; format ascii; class dictionary; object fvOptions; }\n"
                     "momentumSource { type meanVelocityForce; selectionMode all;"
                     " fields (U); Ubar (0.1 0 0); }\n")
+    if a.les:
+        write_les(case)
     sh(["blockMesh"], case, "log.blockMesh")
     cmd = [a.solver]
     if a.np > 1:
