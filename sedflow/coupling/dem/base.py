@@ -1,0 +1,139 @@
+"""Common interface of the DEM (LIGGGHTS) transports.
+
+Two transports drive the same LIGGGHTS input with exactly the same sequence of
+LIGGGHTS commands; they differ only in how per-particle forces get in and how
+particle data gets out:
+
+* ``library`` (library.py): LIGGGHTS in-process through ctypes.
+* ``files``   (files.py):   the ``liggghts`` executable driven through its stdin.
+
+Command sequence (both transports):
+  start():   the user input script; the transport's force definitions ending in
+             ``fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz``;
+             ``run 0``
+  advance(): ``run N pre no post no``
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+# The fix every transport uses to apply the external force; the three atom-style
+# variables are defined by each transport before it.
+ADDFORCE_CMD = "fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz"
+
+
+class DEMError(RuntimeError):
+    """LIGGGHTS failed: died, reported ERROR, produced NaN, or timed out."""
+
+
+@dataclass
+class ParticleState:
+    """Particle data, all arrays sorted by ascending atom id."""
+
+    ids: np.ndarray  # int64 (n,)
+    type: np.ndarray  # int32 (n,)
+    x: np.ndarray  # float64 (n, 3)
+    v: np.ndarray  # float64 (n, 3)
+    omega: np.ndarray  # float64 (n, 3)
+    radius: np.ndarray  # float64 (n,)
+    time: float  # simulated time (s) = step * dt
+    step: int
+
+
+class DEMTransport(ABC):
+    name: str = "?"
+
+    def __init__(
+        self,
+        input_script: Path,
+        workdir: Path,
+        log_path: Path,
+        timeout: float = 600.0,
+        steps_per_exchange: int = 20,
+    ):
+        self.input_script = Path(input_script).resolve()
+        self.workdir = Path(workdir).resolve()
+        self.log_path = Path(log_path).resolve()
+        self.timeout = float(timeout)
+        self.steps_per_exchange = int(steps_per_exchange)
+        self.compute_seconds = 0.0  # LIGGGHTS's own time in runs issued by the transport
+        self.workdir.mkdir(parents=True, exist_ok=True)
+        self.log_path.parent.mkdir(parents=True, exist_ok=True)
+
+    # -- interface ---------------------------------------------------------------
+    @abstractmethod
+    def start(self) -> None:
+        """Run the user script, define the force fix, then ``run 0``."""
+
+    @abstractmethod
+    def state(self) -> ParticleState: ...
+
+    @abstractmethod
+    def set_forces(self, ids: np.ndarray, forces: np.ndarray) -> None:
+        """External force (N) per particle, held constant over the following
+        advances until set again. Particles not listed get zero force."""
+
+    @abstractmethod
+    def advance(self, nsteps: int) -> None: ...
+
+    @abstractmethod
+    def command(self, cmd: str) -> None:
+        """Pass an extra LIGGGHTS command through (e.g. write_restart)."""
+
+    @abstractmethod
+    def close(self) -> None: ...
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    # -- helpers shared by the transports ----------------------------------------
+    def error(self, message: str) -> DEMError:
+        return DEMError(f"[{self.name} transport] {message} (LIGGGHTS log: {self.log_path})")
+
+    @staticmethod
+    def advance_command(nsteps: int) -> str:
+        if int(nsteps) < 0:
+            raise ValueError(f"nsteps must be >= 0, got {nsteps}")
+        return f"run {int(nsteps)} pre no post no"
+
+    def check_forces(self, ids, forces) -> tuple[np.ndarray, np.ndarray]:
+        ids = np.asarray(ids, dtype=np.int64).reshape(-1)
+        forces = np.asarray(forces, dtype=np.float64).reshape(-1, 3)
+        if len(ids) != len(forces):
+            raise ValueError(f"{len(ids)} ids but {len(forces)} force rows")
+        if not np.all(np.isfinite(forces)):
+            raise ValueError("non-finite external forces")
+        return ids, forces
+
+    def check_state(self, st: ParticleState) -> ParticleState:
+        if not (np.all(np.isfinite(st.x)) and np.all(np.isfinite(st.v))):
+            bad = st.ids[~(np.isfinite(st.x).all(1) & np.isfinite(st.v).all(1))]
+            raise self.error(
+                f"NaN/inf positions or velocities at step {st.step} for atom ids {bad[:10].tolist()}"
+            )
+        return st
+
+
+def sorted_state(ids, type_, x, v, omega, radius, step: int, dt: float) -> ParticleState:
+    """Build a ParticleState, copying and sorting the arrays by atom id."""
+    order = np.argsort(ids, kind="stable")
+    return ParticleState(
+        ids=np.asarray(ids, dtype=np.int64)[order],
+        type=np.asarray(type_, dtype=np.int32)[order],
+        x=np.array(x, dtype=np.float64)[order],
+        v=np.array(v, dtype=np.float64)[order],
+        omega=np.array(omega, dtype=np.float64)[order],
+        radius=np.array(radius, dtype=np.float64)[order],
+        time=float(step) * dt if math.isfinite(dt) else math.nan,
+        step=int(step),
+    )

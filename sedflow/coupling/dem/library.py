@@ -1,0 +1,170 @@
+"""LIGGGHTS in-process through ctypes on Debian's libliggghts.so (serial only).
+
+Forces: ``fix sedflow_f all property/atom sedflow_f vector yes no no 0. 0. 0.``
+holds one 3-vector per atom; Python writes it in place through the pointer from
+lammps_extract_fix, and ``fix addforce`` reads it through atom-style variables
+``f_sedflow_f[1..3]``. State: lammps_extract_atom arrays copied into numpy.
+
+Limitations (of LIGGGHTS 3.8's library, not fixable from Python):
+* serial only: extract_* give this rank's local atoms; with MPI each rank
+  would see only its own particles.
+* a LIGGGHTS ERROR calls exit(1) and ends the whole Python process (the
+  message is in the log); a hang inside a run cannot be interrupted, so
+  ``timeout`` is not enforced here.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from .base import ADDFORCE_CMD, DEMTransport, ParticleState, sorted_state
+
+_LIB = None
+c_dp = ctypes.POINTER(ctypes.c_double)
+
+
+def _load() -> ctypes.CDLL:
+    global _LIB
+    if _LIB is None:
+        # libliggghts.so needs MPI symbols in the global namespace
+        ctypes.CDLL("libmpi.so.40", mode=ctypes.RTLD_GLOBAL)
+        lib = ctypes.CDLL("libliggghts.so", mode=ctypes.RTLD_GLOBAL)
+        vp, cp = ctypes.c_void_p, ctypes.c_char_p
+        lib.lammps_open_no_mpi.argtypes = [ctypes.c_int, ctypes.POINTER(cp), ctypes.POINTER(vp)]
+        lib.lammps_open_no_mpi.restype = None
+        lib.lammps_close.argtypes = [vp]
+        lib.lammps_file.argtypes = [vp, cp]
+        lib.lammps_command.argtypes = [vp, cp]
+        lib.lammps_command.restype = cp
+        lib.lammps_extract_global.argtypes = [vp, cp]
+        lib.lammps_extract_global.restype = vp
+        lib.lammps_extract_atom.argtypes = [vp, cp]
+        lib.lammps_extract_atom.restype = vp
+        lib.lammps_extract_fix.argtypes = [vp, cp] + [ctypes.c_int] * 4
+        lib.lammps_extract_fix.restype = vp
+        _LIB = lib
+    return _LIB
+
+
+class LibraryTransport(DEMTransport):
+    name = "library"
+
+    def __init__(self, input_script, workdir, log_path, timeout=600.0, steps_per_exchange=20):
+        super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange)
+        self._lib = _load()
+        self._h = None
+
+    # LIGGGHTS resolves relative paths (and writes its outputs) against the
+    # process cwd; the files transport runs in workdir, so do the same here.
+    @contextmanager
+    def _in_workdir(self):
+        old = os.getcwd()
+        os.chdir(self.workdir)
+        try:
+            yield
+        finally:
+            os.chdir(old)
+
+    def _cmd(self, cmd: str) -> None:
+        if self._h is None:
+            raise self.error("LIGGGHTS is not running (start() not called or closed)")
+        timed = cmd.split()[:1] == ["run"]
+        with self._in_workdir():
+            t0 = time.perf_counter()
+            self._lib.lammps_command(self._h, cmd.encode())
+            if timed:
+                self.compute_seconds += time.perf_counter() - t0
+
+    def start(self) -> None:
+        args = [b"liggghts", b"-log", str(self.log_path).encode(), b"-screen", b"none"]
+        argv = (ctypes.c_char_p * len(args))(*args)
+        h = ctypes.c_void_p()
+        self._lib.lammps_open_no_mpi(len(args), argv, ctypes.byref(h))
+        self._h = h
+        with self._in_workdir():
+            self._lib.lammps_file(self._h, str(self.input_script).encode())
+        for c in (
+            "fix sedflow_f all property/atom sedflow_f vector yes no no 0. 0. 0.",
+            "variable sedflow_fx atom f_sedflow_f[1]",
+            "variable sedflow_fy atom f_sedflow_f[2]",
+            "variable sedflow_fz atom f_sedflow_f[3]",
+            ADDFORCE_CMD,
+            "run 0",
+        ):
+            self._cmd(c)
+
+    # -- raw access to LIGGGHTS's arrays (valid until the next command) ---------
+    def _nlocal(self) -> int:
+        return ctypes.cast(self._lib.lammps_extract_global(self._h, b"nlocal"), ctypes.POINTER(ctypes.c_int))[0]
+
+    def _atom(self, name: str, n: int, cols: int = 0, ctype=ctypes.c_double) -> np.ndarray:
+        p = self._lib.lammps_extract_atom(self._h, name.encode())
+        if not p:
+            raise self.error(f"lammps_extract_atom({name!r}) returned NULL")
+        return self._as_array(p, n, cols, ctype)
+
+    @staticmethod
+    def _as_array(p: int, n: int, cols: int, ctype=ctypes.c_double) -> np.ndarray:
+        """View (no copy) of a LAMMPS per-atom vector (cols=0) or array (T**,
+        rows contiguous as allocated by LAMMPS's memory->create/grow)."""
+        if cols:
+            rows = ctypes.cast(p, ctypes.POINTER(ctypes.POINTER(ctype)))
+            return np.ctypeslib.as_array(rows[0], shape=(n, cols))
+        return np.ctypeslib.as_array(ctypes.cast(p, ctypes.POINTER(ctype)), shape=(n,))
+
+    def _local_ids(self, n: int) -> np.ndarray:
+        return self._atom("id", n, ctype=ctypes.c_int).astype(np.int64)  # tagint = int32 here
+
+    def state(self) -> ParticleState:
+        n = self._nlocal()
+        if n == 0:
+            e3, e = np.empty((0, 3)), np.empty(0)
+            ids, typ, x, v, om, r = np.empty(0, np.int64), np.empty(0, np.int32), e3, e3, e3, e
+        else:
+            ids = self._local_ids(n)
+            typ = self._atom("type", n, ctype=ctypes.c_int)
+            x, v, om = (self._atom(k, n, 3) for k in ("x", "v", "omega"))
+            r = self._atom("radius", n)
+        step = ctypes.cast(self._lib.lammps_extract_global(self._h, b"ntimestep"), ctypes.POINTER(ctypes.c_int64))[0]
+        dt = ctypes.cast(self._lib.lammps_extract_global(self._h, b"dt"), c_dp)[0]
+        return self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt))  # copies
+
+    def set_forces(self, ids, forces) -> None:
+        ids, forces = self.check_forces(ids, forces)
+        n = self._nlocal()
+        if n == 0:
+            if len(ids):
+                raise ValueError("forces given but there are no particles")
+            return
+        # Local order changes on reneighbouring: map by atom id every time.
+        local = self._local_ids(n)
+        order = np.argsort(local)
+        pos = np.searchsorted(local, ids, sorter=order)
+        pos = np.minimum(pos, n - 1)
+        idx = order[pos]
+        if not np.array_equal(local[idx], ids):
+            raise ValueError("set_forces: unknown atom ids " + str(ids[local[idx] != ids][:10].tolist()))
+        p = self._lib.lammps_extract_fix(self._h, b"sedflow_f", 1, 2, 0, 0)  # per-atom array
+        if not p:
+            raise self.error("lammps_extract_fix('sedflow_f') returned NULL")
+        f = self._as_array(p, n, 3)
+        f[:] = 0.0  # unlisted particles get zero, like the files transport
+        f[idx] = forces
+
+    def advance(self, nsteps: int) -> None:
+        self._cmd(self.advance_command(nsteps))
+
+    def command(self, cmd: str) -> None:
+        self._cmd(cmd)
+
+    def close(self) -> None:
+        if self._h is not None:
+            with self._in_workdir():
+                self._lib.lammps_close(self._h)
+            self._h = None
