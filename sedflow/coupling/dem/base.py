@@ -12,6 +12,17 @@ Command sequence (both transports):
              ``fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz``;
              ``run 0``
   advance(): ``run N pre no post no``
+             (``run N post no`` with ``setup_each_advance=True``)
+
+Timing of the force (velocity Verlet): with ``pre no`` LIGGGHTS does not
+recompute forces at the start of a run, so the first half-kick of advance k
+still uses the external force of advance k-1 (the force array left by the last
+step). Over an advance of N steps:
+    dv = [(N - 1/2) F_k + 1/2 F_{k-1}] dt / m
+The total impulse telescopes (only half a step of the last force is missing),
+so coupling stays momentum-conservative. ``setup_each_advance=True`` makes
+each run recompute forces first (``pre yes``; ≈ 1-3 ms per exchange at 10k
+particles), giving exactly dv = F_k N dt / m.
 """
 
 from __future__ import annotations
@@ -56,12 +67,14 @@ class DEMTransport(ABC):
         log_path: Path,
         timeout: float = 600.0,
         steps_per_exchange: int = 20,
+        setup_each_advance: bool = False,
     ):
         self.input_script = Path(input_script).resolve()
         self.workdir = Path(workdir).resolve()
         self.log_path = Path(log_path).resolve()
         self.timeout = float(timeout)
         self.steps_per_exchange = int(steps_per_exchange)
+        self.setup_each_advance = bool(setup_each_advance)
         self.compute_seconds = 0.0  # LIGGGHTS's own time in runs issued by the transport
         self.workdir.mkdir(parents=True, exist_ok=True)
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
@@ -100,11 +113,10 @@ class DEMTransport(ABC):
     def error(self, message: str) -> DEMError:
         return DEMError(f"[{self.name} transport] {message} (LIGGGHTS log: {self.log_path})")
 
-    @staticmethod
-    def advance_command(nsteps: int) -> str:
+    def advance_command(self, nsteps: int) -> str:
         if int(nsteps) < 0:
             raise ValueError(f"nsteps must be >= 0, got {nsteps}")
-        return f"run {int(nsteps)} pre no post no"
+        return f"run {int(nsteps)} {'' if self.setup_each_advance else 'pre no '}post no"
 
     def check_forces(self, ids, forces) -> tuple[np.ndarray, np.ndarray]:
         ids = np.asarray(ids, dtype=np.int64).reshape(-1)

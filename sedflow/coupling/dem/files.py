@@ -52,9 +52,10 @@ class FilesTransport(DEMTransport):
         log_path,
         timeout=600.0,
         steps_per_exchange=20,
+        setup_each_advance=False,
         executable: str = "liggghts",
     ):
-        super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange)
+        super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange, setup_each_advance)
         self.executable = executable
         self._proc: subprocess.Popen | None = None
         self._fifos: dict[str, int] = {}  # variable name -> writer fd

@@ -55,8 +55,9 @@ def _load() -> ctypes.CDLL:
 class LibraryTransport(DEMTransport):
     name = "library"
 
-    def __init__(self, input_script, workdir, log_path, timeout=600.0, steps_per_exchange=20):
-        super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange)
+    def __init__(self, input_script, workdir, log_path, timeout=600.0, steps_per_exchange=20,
+                 setup_each_advance=False):
+        super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange, setup_each_advance)
         self._lib = _load()
         self._h = None
 
