@@ -13,7 +13,8 @@
   step that is not a multiple of N. Read by state(), then deleted.
 * Forces: three atom-style ``atomfile`` variables, each reading a named pipe
   (FIFO) in workdir. set_forces() queues one block (``count`` then ``id value``
-  lines, shortest-repr floats = exact round trip through atof) per component;
+  lines, values as C99 hex floats = exact round trip through atof) per
+  component;
   the next batch starts with ``next sedflow_fx sedflow_fy sedflow_fz``, which
   makes LIGGGHTS read exactly that block while Python writes it (non-blocking,
   in the same select loop, so blocks larger than the pipe buffer cannot
@@ -26,6 +27,7 @@
 from __future__ import annotations
 
 import fcntl
+import operator
 import os
 import select
 import subprocess
@@ -60,6 +62,7 @@ class FilesTransport(DEMTransport):
         self._proc: subprocess.Popen | None = None
         self._fifos: dict[str, int] = {}  # variable name -> writer fd
         self._pending_forces: dict[int, bytes] | None = None
+        self._id_prefix: tuple[np.ndarray, list[str]] | None = None
         self._nsync = 0
         self._count_loop_time = False
         self._dn = self.steps_per_exchange  # current value of v_sedflow_dn
@@ -198,10 +201,16 @@ class FilesTransport(DEMTransport):
 
     def set_forces(self, ids, forces) -> None:
         ids, forces = self.check_forces(ids, forces)
+        # "id " prefixes are reused while the particle set does not change
+        if self._id_prefix is None or not np.array_equal(self._id_prefix[0], ids):
+            self._id_prefix = (ids.copy(), [f"{i} " for i in ids.tolist()])
+        pre = self._id_prefix[1]
         head = f"{len(ids)}\n"
-        idl = ids.tolist()
+        # float.hex: exact, and ~2x faster to format than repr (shortest decimal);
+        # LIGGGHTS parses values with atof(), which reads C99 hex floats exactly.
         self._pending_forces = {
-            self._fifos[var]: (head + "".join(map("{} {!r}\n".format, idl, forces[:, k].tolist()))).encode()
+            self._fifos[var]: (head + "\n".join(map(operator.add, pre, map(float.hex, forces[:, k].tolist())))
+                               + "\n").encode()
             for k, var in enumerate(_COMPONENTS)
         }
 
