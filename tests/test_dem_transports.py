@@ -124,29 +124,48 @@ def test_set_forces_rejects_bad_input(cls, tmp_path):
             t.set_forces([1, 2], [[0, 0, 0]])
 
 
-def test_files_dead_liggghts_raises(tmp_path):
-    wd = tmp_path / "files"
+@pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
+def test_dead_liggghts_raises(cls, tmp_path):
+    """A LIGGGHTS ERROR gives DEMError (the library's exit(1) is trapped), after
+    which the transport refuses to go on and a new one works in this process."""
+    wd = tmp_path / cls.name
     log = wd / "log.liggghts"
-    with FilesTransport(DATA / "single.in", wd, log, timeout=60) as t:
+    with cls(DATA / "single.in", wd, log, timeout=60) as t:
         t.start()
-        proc = t._proc
         with pytest.raises(DEMError) as e:
             t.command("no_such_command 1 2 3")
-        assert str(log) in str(e.value) and "ERROR" in str(e.value)
-        assert proc.poll() is not None  # LIGGGHTS gone
+        assert str(log) in str(e.value) and "ERROR" in str(e.value) and cls.name in str(e.value)
         with pytest.raises(DEMError):
             t.advance(10)
+    with cls(DATA / "single.in", tmp_path / "again", tmp_path / "again" / "log", timeout=60) as t:
+        t.start()
+        t.advance(10)
+        assert t.state().step == 10
 
 
-def test_files_timeout_raises(tmp_path):
-    wd = tmp_path / "files"
-    with FilesTransport(DATA / "single.in", wd, wd / "log.liggghts", timeout=60) as t:
+def test_bad_input_script_raises(tmp_path):
+    bad = tmp_path / "bad.in"
+    bad.write_text("units si\natom_style granular\nfix x all nonsense\n")
+    for cls in TRANSPORTS:
+        wd = tmp_path / cls.name
+        with pytest.raises(DEMError, match="ERROR"):
+            with cls(bad, wd, wd / "log", timeout=60) as t:
+                t.start()
+
+
+@pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
+def test_timeout_raises(cls, tmp_path):
+    wd = tmp_path / cls.name
+    with cls(DATA / "single.in", wd, wd / "log.liggghts", timeout=60) as t:
         t.start()
         t.timeout = 1.0
         fifo = tmp_path / "never_written.fifo"
         os.mkfifo(fifo)  # LIGGGHTS blocks opening it: it never answers
         with pytest.raises(DEMError, match="no answer within"):
             t.command(f"variable q atomfile {fifo}")
+    # unblock the abandoned LIGGGHTS (library: its thread; files: already killed)
+    fd = os.open(fifo, os.O_RDWR | os.O_NONBLOCK)
+    os.close(fd)
 
 
 def test_files_state_after_extra_run(tmp_path):

@@ -13,7 +13,12 @@ exchange and recorded in output/particles.h5).
 """
 from __future__ import annotations
 
+import argparse
 import json
+import os
+import signal
+import subprocess
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from sedflow.config import CaseConfig, load_case
-from sedflow.coupling.dem import make_transport
+from sedflow.coupling.dem import DEMError, make_transport
+from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.fluid import FluidSolver, FluidState
 from sedflow.coupling.mesh import Grid, deposit_cell
 from sedflow.coupling.record import Recorder
@@ -103,7 +109,42 @@ class Progress:
 
 
 def run_case(run_dir: Path, transport: str | None = None) -> dict:
-    """Run the coupled simulation of a rendered run folder; returns the timing summary."""
+    """Run the coupled simulation of a rendered run folder; returns the timing summary.
+
+    The exchange loop runs in a child process: libliggghts ends its host process on any
+    LIGGGHTS error, so this parent is the one that survives to stop everything (the
+    solvers live in the child's process group) and to say which solver failed.
+    """
+    run_dir = Path(run_dir).resolve()
+    cfg = load_case(run_dir / "case.yaml")      # bad input stops here, before any solver
+    out = run_dir / "output"
+    out.mkdir(exist_ok=True)
+    failure = out / "failure.json"
+    failure.unlink(missing_ok=True)
+    cmd = [sys.executable, "-m", "sedflow.coupling.driver", str(run_dir)]
+    child = subprocess.Popen(cmd + (["--transport", transport] if transport else []),
+                             start_new_session=True)
+    try:
+        rc = child.wait()
+    finally:
+        try:
+            os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
+        except ProcessLookupError:
+            pass
+    if rc == 0:
+        return json.loads((out / "timing.json").read_text())
+    if failure.exists():
+        f = json.loads(failure.read_text())
+        raise (DEMError if f["type"] == "DEMError" else SolverError)(f["message"])
+    log = run_dir / "dem" / "log.liggghts"
+    errors = [l for l in log.read_text(errors="replace").splitlines() if "ERROR" in l] if log.exists() else []
+    if errors:
+        raise DEMError(f"LIGGGHTS stopped: {errors[-1].strip()}; log: {log}")
+    raise SolverError(f"the coupling process of {cfg.name} died (exit {rc}); "
+                      f"logs: {log}, {run_dir / 'fluid' / 'log.sedflowFoam'}")
+
+
+def _couple(run_dir: Path, transport: str | None = None) -> dict:
     run_dir = Path(run_dir).resolve()
     cfg = load_case(run_dir / "case.yaml")
     transport = transport or cfg.dem.transport
@@ -150,3 +191,22 @@ def run_case(run_dir: Path, transport: str | None = None) -> dict:
     timing["total_wall_seconds"] = time.monotonic() - wall0
     (out / "timing.json").write_text(json.dumps(timing, indent=2))
     return timing
+
+
+def _child(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("run_dir")
+    ap.add_argument("--transport")
+    a = ap.parse_args(argv)
+    try:
+        _couple(Path(a.run_dir), a.transport)
+    except (SolverError, DEMError) as e:
+        (Path(a.run_dir) / "output" / "failure.json").write_text(
+            json.dumps({"type": type(e).__name__, "message": str(e)}))
+        print(f"sedflow: {type(e).__name__}: {e}", file=sys.stderr, flush=True)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child())

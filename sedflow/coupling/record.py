@@ -16,22 +16,33 @@ class Recorder:
     def __init__(self, path: Path, interval: int):
         self.path, self.interval = Path(path), interval
         self.h5 = None
+        self._momentum = []    # buffered: one HDF5 append per exchange would cost ~1 ms
 
     def __enter__(self):
         self.h5 = h5py.File(self.path, "w")
         return self
 
     def __exit__(self, *_):
+        self._flush()      # also on failure: what was computed is kept
         self.h5.close()
 
-    def _append(self, name: str, value) -> None:
-        value = np.asarray(value, dtype=float)
+    def _flush(self):
+        if self._momentum:
+            fluid, parts = zip(*self._momentum)
+            self._append("momentum/fluid", fluid)
+            self._append("momentum/particles", parts)
+            self._momentum.clear()
+
+    def _append(self, name: str, rows) -> None:
+        """Append rows (m, ...) to a growing dataset."""
+        rows = np.asarray(rows, dtype=float)
+        row = rows.shape[1:]
         if name not in self.h5:
-            self.h5.create_dataset(name, shape=(0,) + value.shape, maxshape=(None,) + value.shape,
-                                   chunks=(max(1, 4096 // max(1, value.size)),) + value.shape)
+            self.h5.create_dataset(name, shape=(0,) + row, maxshape=(None,) + row, dtype="f8",
+                                   chunks=(max(1, 4096 // max(1, int(np.prod(row)))),) + row)
         ds = self.h5[name]
-        ds.resize(ds.shape[0] + 1, axis=0)
-        ds[-1] = value
+        ds.resize(ds.shape[0] + rows.shape[0], axis=0)
+        ds[-rows.shape[0]:] = rows
 
     def write(self, k: int, p, forces, to_fluid: np.ndarray) -> None:
         if "ids" not in self.h5:
@@ -39,12 +50,12 @@ class Recorder:
             self.h5["type"] = p.type
             self.h5["radius"] = p.radius
         # the particles' share of the coupling force: drag plus what the fluid reacts to
-        self._append("momentum/fluid", to_fluid)
-        self._append("momentum/particles", (forces.drag + forces.to_fluid).sum(axis=0))
+        self._momentum.append((to_fluid, (forces.drag + forces.to_fluid).sum(axis=0)))
         if k % self.interval == 0:
-            self._append("exchange", k)
-            self._append("time", p.time)
-            self._append("x", p.x)
-            self._append("v", p.v)
-            self._append("f_drag", forces.drag)
-            self._append("f_explicit", forces.explicit)
+            self._flush()
+            self._append("exchange", [k])
+            self._append("time", [p.time])
+            self._append("x", [p.x])
+            self._append("v", [p.v])
+            self._append("f_drag", [forces.drag])
+            self._append("f_explicit", [forces.explicit])
