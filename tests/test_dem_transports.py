@@ -154,6 +154,18 @@ def test_bad_input_script_raises(tmp_path):
 
 
 @pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
+def test_non_finite_state_raises(cls, tmp_path):
+    wd = tmp_path / cls.name
+    with cls(DATA / "single.in", wd, wd / "log.liggghts", timeout=60) as t:
+        t.start()
+        t.command("velocity all set 1e309 0 0 units box")  # atof -> inf
+        t.advance(2)
+        with pytest.raises(DEMError, match="NaN/inf") as e:
+            t.state()
+        assert str(wd / "log.liggghts") in str(e.value)
+
+
+@pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
 def test_timeout_raises(cls, tmp_path):
     wd = tmp_path / cls.name
     with cls(DATA / "single.in", wd, wd / "log.liggghts", timeout=60) as t:
