@@ -132,8 +132,10 @@ def test_dead_liggghts_raises(cls, tmp_path):
     log = wd / "log.liggghts"
     with cls(DATA / "single.in", wd, log, timeout=60) as t:
         t.start()
+        cwd = os.getcwd()
         with pytest.raises(DEMError) as e:
             t.command("no_such_command 1 2 3")
+        assert os.getcwd() == cwd
         assert str(log) in str(e.value) and "ERROR" in str(e.value) and cls.name in str(e.value)
         with pytest.raises(DEMError):
             t.advance(10)

@@ -221,13 +221,16 @@ class LibraryTransport(DEMTransport):
             with self._in_workdir():
                 return fn(*args)
 
+        cwd = os.getcwd()
         try:
             return self._worker.call(self.timeout, in_workdir)
         except TimeoutError:
             self._h = None
+            os.chdir(cwd)  # the stuck call will not get to restore it
             raise self.error(f"no answer within {self.timeout} s to {what!r}") from None
         except _Fatal as e:
             self._h = None
+            os.chdir(cwd)  # the parked call will not get to restore it
             raise self.error(f"{e} during {what!r}; last log line: {self._last_error()}") from None
 
     def _last_error(self) -> str:
@@ -247,7 +250,9 @@ class LibraryTransport(DEMTransport):
             self.compute_seconds += time.perf_counter() - t0
 
     def start(self) -> None:
-        args = [b"liggghts", b"-log", str(self.log_path).encode(), b"-screen", b"none"]
+        # "-screen none" would crash insertion (Region::reset_random prints to a NULL screen)
+        screen = self.log_path.with_name(self.log_path.name + ".screen")
+        args = [b"liggghts", b"-log", str(self.log_path).encode(), b"-screen", str(screen).encode()]
         argv = (ctypes.c_char_p * len(args))(*args)
         h = ctypes.c_void_p()
         self._worker = _get_worker()
