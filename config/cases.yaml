@@ -14,7 +14,7 @@ cases:
   settling:
     domain: {size: [0.016, 0.048, 0.016], cells: [8, 24, 8]}
     particles: {count: 1, placement: {kind: single, position: [0.009, 0.0445, 0.009]}}
-    coupling: {end_time: 0.45}
+    coupling: {end_time: 0.45, averaging: {weights: cell}}
     fluid: {write_interval: 0.05}
     output: {particle_interval: 10}
 

@@ -83,12 +83,20 @@ class DEM(_Strict):
     transport: Literal["library", "files"] = "library"
 
 
+class Averaging(_Strict):
+    """Particle <-> mesh transfer (sedflow/coupling/averaging.py)."""
+    weights: Literal["cell", "trilinear"] = "trilinear"
+    smoothing: Literal["none", "diffusion"] = "none"
+    bandwidth: tuple[float, float, float] = Field((4.0, 2.0, 4.0), description="in particle diameters, x y z")
+    steps: int = Field(3, ge=1, description="implicit pseudo-time steps of the diffusion")
+
+
 class Coupling(_Strict):
     dem_steps_per_exchange: int = Field(ge=1)
     end_time: float = Field(gt=0, description="simulated time of the coupled run, s")
     drag: str = "schiller_naumann"
     forces: list[str] = ["pressure_gradient", "buoyancy"]
-    deposition: Literal["cell"] = "cell"
+    averaging: Averaging = Averaging()
     eps_s_max: float = Field(0.65, gt=0, lt=1, description="cap on the solid fraction seen by the fluid")
     timeout: float = Field(600.0, gt=0, description="seconds either solver may take for one exchange")
 

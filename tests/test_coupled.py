@@ -92,11 +92,11 @@ def _run_and_sabotage(run, action, after=1.0):
 
 def test_fluid_crash_stops_the_run_with_its_log(tmp_path):
     run = prepare(tmp_path, "settling", coupling={"end_time": 5.0})
-    msg = _run_and_sabotage(run, lambda pid: os.kill(pid, signal.SIGKILL))
+    msg = _run_and_sabotage(run, lambda pid: os.kill(pid, signal.SIGKILL), after=4.0)
     assert "OpenFOAM" in msg and "log.sedflowFoam" in msg
     assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1  # none left
     with h5py.File(run / "output/particles.h5") as h5:   # what was computed is kept
-        assert h5["time"].shape[0] > 1
+        assert h5["time"].shape[0] > 1 and h5["momentum/fluid"].shape[0] > 10
 
 
 def test_fluid_hang_times_out(tmp_path):

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from sedflow.coupling.mesh import Grid, deposit_cell
+from sedflow.coupling.averaging import Averaging
+from sedflow.coupling.mesh import Grid
 
 
 def graded_grid(periodic=(True, False, True)):
@@ -29,22 +30,49 @@ def test_grid_edges_and_locate():
     assert c[2] == grid.locate(np.array([[0.5, 1.4, 0.5]]))[0]
 
 
-def test_deposition_conserves_volume_and_momentum_exchange():
+MODES = [("cell", None), ("trilinear", None), ("trilinear", (0.8, 0.3, 0.6)), ("cell", (0.8, 0.3, 0.6))]
+
+
+@pytest.mark.parametrize("kind, bandwidth", MODES)
+def test_averaging_conserves_and_balances_momentum(kind, bandwidth):
     grid, _ = graded_grid()
+    avg = Averaging(grid, kind, bandwidth, steps=3)
     rng = np.random.default_rng(2)
     n = 200
-    x = rng.uniform((0, 0, 0), (4.0, 1.5, 2.0), (n, 3))
-    vp = rng.uniform(1e-4, 2e-3, n)
+    x = rng.uniform((-1, 0, 0), (5.0, 1.5, 2.0), (n, 3))       # some outside in periodic x
+    vp, K = rng.uniform(1e-4, 2e-3, n), rng.uniform(0.1, 1.0, n)
     v = rng.normal(size=(n, 3))
-    K = rng.uniform(0.1, 1.0, n)
-    f = rng.normal(size=(n, 3))
-    cells = grid.locate(x)
-    fl = deposit_cell(grid, cells, vp, v, K, f)
+    W = avg.weights(x)
     V = grid.volume
-    assert (fl.eps_s * V).sum() == pytest.approx(vp.sum(), rel=1e-13)
-    np.testing.assert_allclose((fl.eps_s[:, None] * fl.Us * V[:, None]).sum(0), (vp[:, None] * v).sum(0),
-                               rtol=1e-12)
-    U = rng.normal(size=(grid.ncells, 3))       # any new fluid velocity
-    to_fluid = ((fl.Ksl[:, None] * (fl.Us - U) + fl.Fexp) * V[:, None]).sum(0)
-    on_particles = (K[:, None] * (U[cells] - v) + f).sum(0)
-    np.testing.assert_allclose(to_fluid, -on_particles, atol=1e-12 * np.abs(on_particles).max())
+    c = avg.deposit(W, np.column_stack([vp, vp[:, None] * v, K]))
+    assert (c[:, 0] * V).sum() == pytest.approx(vp.sum(), rel=1e-12)
+    np.testing.assert_allclose((c[:, 1:4] * V[:, None]).sum(0), (vp[:, None] * v).sum(0), rtol=1e-11)
+    # adjoint: the fluid's sum_c V_c Ksl_c U_c equals the particles' sum_p K_p u_p
+    U = rng.normal(size=(grid.ncells, 3))
+    u = avg.sample(W, U)
+    np.testing.assert_allclose(((c[:, 4:5] * U) * V[:, None]).sum(0), (K[:, None] * u).sum(0), rtol=1e-11)
+    # a uniform field samples to itself
+    np.testing.assert_allclose(avg.sample(W, np.ones((grid.ncells, 1))), 1.0, rtol=1e-12)
+
+
+def test_particle_at_wall_keeps_its_volume_inside():
+    grid, _ = graded_grid()
+    avg = Averaging(grid, "trilinear", (0.8, 0.6, 0.6), steps=3)
+    W = avg.weights(np.array([[1.0, 0.001, 1.0]]))      # 1 mm above the bottom wall
+    c = avg.deposit(W, np.array([[1.0]]))
+    assert (c[:, 0] * grid.volume).sum() == pytest.approx(1.0, rel=1e-13)
+    assert (c[:, 0] >= -1e-15).all()
+
+
+def test_diffusion_is_a_gaussian_of_the_bandwidth():
+    # a point deposit in a fine periodic 1-D row spreads as exp(-x^2 / b^2): variance b^2 / 2
+    n, L, b = 400, 40.0, 2.0
+    e = np.linspace(0, L, n + 1)
+    c = (e[1:] + e[:-1]) / 2
+    centres = np.stack([c, np.full(n, 0.5), np.full(n, 0.5)], axis=1)
+    grid = Grid.from_cells(centres, np.full(n, L / n), (0, 0, 0), (L, 1, 1), (True, False, True))
+    avg = Averaging(grid, "cell", (b, 1.0, 1.0), steps=50)
+    phi = avg.deposit(avg.weights(np.array([[20.05, 0.5, 0.5]])), np.array([[1.0]]))[:, 0]
+    mean = (phi * c).sum() / phi.sum()
+    var = (phi * (c - mean) ** 2).sum() / phi.sum()
+    assert var == pytest.approx(b * b / 2, rel=0.02)

@@ -29,7 +29,8 @@ from sedflow.config import CaseConfig, load_case
 from sedflow.coupling.dem import DEMError, make_transport
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.fluid import FluidSolver, FluidState
-from sedflow.coupling.mesh import Grid, deposit_cell
+from sedflow.coupling.averaging import Averaging
+from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.coupling.record import Recorder
 from sedflow.models import drag as drag_laws
 from sedflow.models import forces as force_models
@@ -54,18 +55,22 @@ class Coupler:
         self.drag = drag_laws.make(cfg.coupling.drag)
         self.forces = force_models.make(cfg.coupling.forces)
         self.props = force_models.FluidProps(cfg.fluid.rho, cfg.fluid.nu, cfg.gravity)
+        av = cfg.coupling.averaging
+        bandwidth = ([b * cfg.particles.diameter for b in av.bandwidth]
+                     if av.smoothing == "diffusion" else None)
+        self.avg = Averaging(grid, av.weights, bandwidth, av.steps)
         self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
 
-    def sample(self, cells: np.ndarray, flow: FluidState) -> force_models.FluidAtParticles:
-        eps_f = 1.0 - np.minimum(self.eps_s[cells], self.cfg.coupling.eps_s_max)
-        return force_models.FluidAtParticles(flow.U[cells], flow.gradP[cells],
-                                             flow.vorticity[cells], flow.DUDt[cells], eps_f)
+    def sample(self, W, flow: FluidState) -> force_models.FluidAtParticles:
+        at = self.avg.sample(W, np.hstack([flow.U, flow.gradP, flow.vorticity, flow.DUDt]))
+        eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
+        return force_models.FluidAtParticles(at[:, 0:3], at[:, 3:6], at[:, 6:9], at[:, 9:12], eps_f)
 
     def to_mesh(self, p, flow: FluidState):
         """Step 2. Returns the fields for the fluid and what step 5 needs."""
         d = 2 * p.radius
-        cells = self.grid.locate(p.x)
-        at_p = self.sample(cells, flow)
+        W = self.avg.weights(p.x)
+        at_p = self.sample(W, flow)
         K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
                                   self.props.rho, self.props.nu)
         explicit = np.zeros_like(p.v)
@@ -75,15 +80,20 @@ class Coupler:
             explicit += fi
             if f.to_fluid:
                 to_fluid += fi
-        fields = deposit_cell(self.grid, cells, np.pi / 6 * d ** 3, p.v, K, to_fluid)
-        self.eps_s = fields.eps_s
-        return fields, (cells, K, explicit, to_fluid)
+        vp = np.pi / 6 * d ** 3
+        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, K[:, None] * p.v, to_fluid]))
+        eps_s, Ksl = c[:, 0], c[:, 4]
+        # Us is volume-weighted (continuity needs eps_s Us); the drag source needs
+        # sum(K v), so the difference goes into Fexp, with minus the explicit forces.
+        Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
+        Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
+        self.eps_s = eps_s
+        return CouplingFields(eps_s, Us, Ksl, Fexp), (W, K, explicit, to_fluid)
 
-    @staticmethod
-    def particle_forces(p, flow: FluidState, pending) -> Forces:
-        """Step 5: drag with the new fluid velocity and the K the fluid used."""
-        cells, K, explicit, to_fluid = pending
-        return Forces(K[:, None] * (flow.U[cells] - p.v), explicit, to_fluid)
+    def particle_forces(self, p, flow: FluidState, pending) -> Forces:
+        """Step 5: drag with the new fluid velocity, sampled by the adjoint of the deposit."""
+        W, K, explicit, to_fluid = pending
+        return Forces(K[:, None] * (self.avg.sample(W, flow.U) - p.v), explicit, to_fluid)
 
     def momentum_to_fluid(self, fields, flow: FluidState) -> np.ndarray:
         """Force (N) the fluid received through its coupling source this exchange."""

@@ -63,30 +63,3 @@ class CouplingFields:
     Ksl: np.ndarray      # (n,) implicit drag coefficient, kg m^-3 s^-1
     Fexp: np.ndarray     # (n, 3) explicit force on the fluid, N m^-3
 
-
-def deposit_cell(grid: Grid, cells: np.ndarray, vp: np.ndarray, v: np.ndarray,
-                 K: np.ndarray, f_to_fluid: np.ndarray) -> CouplingFields:
-    """Cell-centre deposition of particle volume, velocity, drag coefficient and forces.
-
-    The fluid's drag source is Ksl (Us - U) + Fexp; with Us volume-weighted (as
-    continuity needs) Ksl*Us differs from sum(K v)/V where K varies inside a cell, so
-    the difference goes into Fexp: the fluid then receives exactly -sum(K (U_c - v)).
-    `f_to_fluid` is the sum of the explicit particle forces whose reaction the fluid
-    takes (N per particle); the fluid gets minus it.
-    """
-    n = grid.ncells
-    V = grid.volume
-
-    def per_cell(w):
-        return np.bincount(cells, weights=w, minlength=n)
-
-    def per_cell3(w):
-        return np.stack([per_cell(w[:, a]) for a in range(3)], axis=1)
-
-    vol = per_cell(vp)
-    eps_s = vol / V
-    Us = per_cell3(vp[:, None] * v) / np.where(vol > 0, vol, 1.0)[:, None]
-    Ksl = per_cell(K) / V
-    Fexp = (per_cell3(K[:, None] * v) / V[:, None] - Ksl[:, None] * Us
-            - per_cell3(f_to_fluid) / V[:, None])
-    return CouplingFields(eps_s, Us, Ksl, Fexp)

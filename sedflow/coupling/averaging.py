@@ -1,0 +1,120 @@
+"""Particle <-> mesh transfer as an adjoint pair, so momentum balances exactly.
+
+Deposition (particles -> intensive cell fields) is  P = S Wᵀ / V  and sampling
+(cell fields -> particles) is its adjoint  Q = W Sᵀ,  where
+- W (n_particles x n_cells) holds each particle's weights on cells: one 1 in its own
+  cell (`cell`) or trilinear weights on the 8 surrounding cell centres (`trilinear`;
+  weights past a wall fold into the wall cell, so nothing leaves the domain);
+- S is the diffusion smoothing of Sun & Xiao (2015): the deposited field is diffused,
+  d(phi)/d(tau) = div(D grad phi), to tau = b^2/4 (a Gaussian kernel exp(-r^2/b^2)),
+  with bandwidth b per axis, periodic where the mesh is periodic and no flux at walls,
+  in `steps` implicit (backward Euler) pseudo-time steps. Each step solves
+  (V - dtau L) phi_new = V phi_old with L the symmetric finite-volume Laplacian, whose
+  columns sum to zero: total particle volume and momentum are conserved to round-off.
+Because the fluid's drag source uses P and the particles' drag uses Q = (V P)ᵀ, the
+force the fluid receives is exactly minus the force the particles receive.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from sedflow.coupling.mesh import Grid
+
+
+def _axis_weights(x: np.ndarray, edges: np.ndarray, periodic: bool):
+    """Lower/upper cell index and upper weight for linear interpolation on cell centres."""
+    c = 0.5 * (edges[1:] + edges[:-1])
+    n, length = c.size, edges[-1] - edges[0]
+    if periodic:
+        x = edges[0] + np.mod(x - edges[0], length)
+        # extend the centres by one image on each side so every x has two neighbours
+        ce = np.concatenate([[c[-1] - length], c, [c[0] + length]])
+        j = np.clip(np.searchsorted(ce, x, side="right") - 1, 0, n)
+        t = (x - ce[j]) / (ce[j + 1] - ce[j])
+        return (j - 1) % n, j % n, t
+    j = np.searchsorted(c, x, side="right") - 1          # -1 below the first centre
+    lo, hi = np.clip(j, 0, n - 1), np.clip(j + 1, 0, n - 1)
+    t = np.where(lo == hi, 0.0, (x - c[lo]) / np.where(lo == hi, 1.0, c[hi] - c[lo]))
+    return lo, hi, np.clip(t, 0.0, 1.0)
+
+
+class Averaging:
+    def __init__(self, grid: Grid, kind: str = "cell", bandwidth=None, steps: int = 3):
+        self.grid, self.kind = grid, kind
+        self._lu = None
+        if bandwidth is not None:
+            self.steps = int(steps)
+            A = sp.diags(grid.volume) - laplacian(grid, [b * b / 4 for b in bandwidth]) / self.steps
+            self._lu = splu(A.tocsc())
+
+    # --- particle weights -------------------------------------------------------------
+    def weights(self, x: np.ndarray) -> sp.csr_matrix:
+        n, g = x.shape[0], self.grid
+        if self.kind == "cell":
+            return sp.csr_matrix((np.ones(n), (np.arange(n), g.locate(x))), shape=(n, g.ncells))
+        axes = [_axis_weights(x[:, a], g.edges[a], g.periodic[a]) for a in range(3)]
+        rows, cols, vals = [], [], []
+        for ci in range(8):
+            idx, w = [], np.ones(n)
+            for a in range(3):
+                lo, hi, t = axes[a]
+                up = (ci >> a) & 1
+                idx.append(hi if up else lo)
+                w = w * (t if up else 1.0 - t)
+            rows.append(np.arange(n))
+            cols.append(g.cell_id[idx[0], idx[1], idx[2]])
+            vals.append(w)
+        W = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(n, g.ncells))
+        W.sum_duplicates()
+        return W
+
+    # --- the adjoint pair ---------------------------------------------------------------
+    def deposit(self, W: sp.csr_matrix, q: np.ndarray) -> np.ndarray:
+        """Per-particle extensive quantities q (n, k) -> intensive cell fields (ncells, k)."""
+        e = np.asarray(W.T @ q)
+        if self._lu is None:
+            return e / self.grid.volume[:, None]
+        phi = self._lu.solve(e)
+        for _ in range(self.steps - 1):
+            phi = self._lu.solve(self.grid.volume[:, None] * phi)
+        return phi
+
+    def sample(self, W: sp.csr_matrix, field: np.ndarray) -> np.ndarray:
+        """Cell fields (ncells, k) -> values at the particles (n, k), adjoint of deposit."""
+        f = field
+        if self._lu is not None:
+            for _ in range(self.steps):
+                f = self._lu.solve(self.grid.volume[:, None] * f)
+        return np.asarray(W @ f)
+
+
+def laplacian(grid: Grid, coeff) -> sp.csr_matrix:
+    """Finite-volume L with (L phi)_i = sum_j g_ij (phi_j - phi_i), g = coeff_a A_f / h."""
+    ids = grid.cell_id
+    rows, cols, vals = [], [], []
+    for a in range(3):
+        e = grid.edges[a]
+        c = 0.5 * (e[1:] + e[:-1])
+        n = c.size
+        if n < 2:
+            continue
+        lo = np.arange(n - 1)
+        hi = lo + 1
+        dist = c[1:] - c[:-1]
+        if grid.periodic[a]:
+            lo, hi = np.append(lo, n - 1), np.append(hi, 0)
+            dist = np.append(dist, (e[-1] - c[-1]) + (c[0] - e[0]))
+        other = [b for b in range(3) if b != a]
+        area = np.multiply.outer(np.diff(grid.edges[other[0]]), np.diff(grid.edges[other[1]]))
+        for k in range(lo.size):
+            i = np.take(ids, lo[k], axis=a).ravel()
+            j = np.take(ids, hi[k], axis=a).ravel()
+            g = coeff[a] * area.ravel() / dist[k]
+            rows += [i, j, i, j]
+            cols += [j, i, i, j]
+            vals += [g, g, -g, -g]
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(grid.ncells, grid.ncells))
