@@ -1,7 +1,9 @@
 """DEM transports against the real LIGGGHTS (Debian 3.8.0)."""
 
+import json
 import math
 import os
+import sys
 import shutil
 import subprocess
 from pathlib import Path
@@ -124,35 +126,54 @@ def test_set_forces_rejects_bad_input(cls, tmp_path):
             t.set_forces([1, 2], [[0, 0, 0]])
 
 
-@pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
-def test_dead_liggghts_raises(cls, tmp_path):
-    """A LIGGGHTS ERROR gives DEMError (the library's exit(1) is trapped), after
-    which the transport refuses to go on and a new one works in this process."""
-    wd = tmp_path / cls.name
+def test_dead_liggghts_raises_files(tmp_path):
+    """A LIGGGHTS ERROR gives DEMError naming the log; the transport refuses to go on."""
+    wd = tmp_path / "files"
     log = wd / "log.liggghts"
-    with cls(DATA / "single.in", wd, log, timeout=60) as t:
+    with FilesTransport(DATA / "single.in", wd, log, timeout=60) as t:
         t.start()
-        cwd = os.getcwd()
         with pytest.raises(DEMError) as e:
             t.command("no_such_command 1 2 3")
-        assert os.getcwd() == cwd
-        assert str(log) in str(e.value) and "ERROR" in str(e.value) and cls.name in str(e.value)
+        assert str(log) in str(e.value) and "ERROR" in str(e.value) and "files" in str(e.value)
         with pytest.raises(DEMError):
             t.advance(10)
-    with cls(DATA / "single.in", tmp_path / "again", tmp_path / "again" / "log", timeout=60) as t:
-        t.start()
-        t.advance(10)
-        assert t.state().step == 10
 
 
-def test_bad_input_script_raises(tmp_path):
+def in_child(tmp_path, body: str):
+    """Run a library-transport snippet in its own process: a LIGGGHTS error or a
+    watchdog timeout ends the host process (the driver supervises it the same way)."""
+    failure = tmp_path / "failure.json"
+    code = ("from pathlib import Path\nfrom sedflow.coupling.dem.library import LibraryTransport\n"
+            f"wd = Path({str(tmp_path / 'lib')!r})\n"
+            f"t = LibraryTransport(Path({str(DATA / 'single.in')!r}), wd, wd / 'log.liggghts', timeout=1.0)\n"
+            "t.start()\n" + body)
+    env = {**os.environ, "SEDFLOW_FAILURE_FILE": str(failure)}
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    return res, failure
+
+
+def test_library_error_ends_the_process_with_the_error_in_the_log(tmp_path):
+    res, _ = in_child(tmp_path, "t.command('no_such_command 1 2 3')\nprint('survived')")
+    assert res.returncode != 0 and "survived" not in res.stdout
+    assert "ERROR" in (tmp_path / "lib" / "log.liggghts").read_text()
+
+
+def test_library_timeout_reports_and_exits(tmp_path):
+    fifo = tmp_path / "never_written.fifo"
+    os.mkfifo(fifo)  # LIGGGHTS blocks opening it: it never answers
+    res, failure = in_child(tmp_path, f"t.command('variable q atomfile {fifo}')\nprint('survived')")
+    assert res.returncode == 3 and "survived" not in res.stdout
+    msg = json.loads(failure.read_text())
+    assert msg["type"] == "DEMError" and "did not answer within 1 s" in msg["message"]
+    assert "log.liggghts" in msg["message"]
+
+
+def test_bad_input_script_raises_files(tmp_path):
     bad = tmp_path / "bad.in"
     bad.write_text("units si\natom_style granular\nfix x all nonsense\n")
-    for cls in TRANSPORTS:
-        wd = tmp_path / cls.name
-        with pytest.raises(DEMError, match="ERROR"):
-            with cls(bad, wd, wd / "log", timeout=60) as t:
-                t.start()
+    with pytest.raises(DEMError, match="ERROR"):
+        with FilesTransport(bad, tmp_path, tmp_path / "log", timeout=60) as t:
+            t.start()
 
 
 @pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
@@ -167,19 +188,15 @@ def test_non_finite_state_raises(cls, tmp_path):
         assert str(wd / "log.liggghts") in str(e.value)
 
 
-@pytest.mark.parametrize("cls", TRANSPORTS, ids=lambda c: c.name)
-def test_timeout_raises(cls, tmp_path):
-    wd = tmp_path / cls.name
-    with cls(DATA / "single.in", wd, wd / "log.liggghts", timeout=60) as t:
+def test_timeout_raises_files(tmp_path):
+    wd = tmp_path / "files"
+    with FilesTransport(DATA / "single.in", wd, wd / "log.liggghts", timeout=60) as t:
         t.start()
         t.timeout = 1.0
         fifo = tmp_path / "never_written.fifo"
         os.mkfifo(fifo)  # LIGGGHTS blocks opening it: it never answers
         with pytest.raises(DEMError, match="no answer within"):
             t.command(f"variable q atomfile {fifo}")
-    # unblock the abandoned LIGGGHTS (library: its thread; files: already killed)
-    fd = os.open(fifo, os.O_RDWR | os.O_NONBLOCK)
-    os.close(fd)
 
 
 def test_files_state_after_extra_run(tmp_path):

@@ -53,23 +53,18 @@ class Averaging:
     def weights(self, x: np.ndarray) -> sp.csr_matrix:
         n, g = x.shape[0], self.grid
         if self.kind == "cell":
-            return sp.csr_matrix((np.ones(n), (np.arange(n), g.locate(x))), shape=(n, g.ncells))
-        axes = [_axis_weights(x[:, a], g.edges[a], g.periodic[a]) for a in range(3)]
-        rows, cols, vals = [], [], []
-        for ci in range(8):
-            idx, w = [], np.ones(n)
-            for a in range(3):
-                lo, hi, t = axes[a]
-                up = (ci >> a) & 1
-                idx.append(hi if up else lo)
-                w = w * (t if up else 1.0 - t)
-            rows.append(np.arange(n))
-            cols.append(g.cell_id[idx[0], idx[1], idx[2]])
-            vals.append(w)
-        W = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                          shape=(n, g.ncells))
-        W.sum_duplicates()
-        return W
+            cols, vals = g.locate(x)[:, None], np.ones((n, 1))
+        else:
+            (xl, xh, tx), (yl, yh, ty), (zl, zh, tz) = (
+                _axis_weights(x[:, a], g.edges[a], g.periodic[a]) for a in range(3))
+            ids = g.cell_id
+            cols = np.stack([ids[i, j, k] for k in (zl, zh) for j in (yl, yh) for i in (xl, xh)], axis=1)
+            wx, wy, wz = (np.stack([1 - t, t], axis=1) for t in (tx, ty, tz))
+            vals = (wz[:, :, None, None] * wy[:, None, :, None] * wx[:, None, None, :]).reshape(n, 8)
+        # CSR straight from the (n, m) layout; a repeated column (at a wall) just adds up.
+        m = cols.shape[1]
+        return sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * m + 1, m)),
+                             shape=(n, g.ncells))
 
     # --- the adjoint pair ---------------------------------------------------------------
     def deposit(self, W: sp.csr_matrix, q: np.ndarray) -> np.ndarray:

@@ -28,6 +28,7 @@ import numpy as np
 from sedflow.config import CaseConfig, load_case
 from sedflow.coupling.dem import DEMError, make_transport
 from sedflow.coupling.exchange import SolverError
+from sedflow.coupling.failure import ENV as failure_env, report
 from sedflow.coupling.fluid import FluidSolver, FluidState
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.mesh import CouplingFields, Grid
@@ -133,7 +134,7 @@ def run_case(run_dir: Path, transport: str | None = None) -> dict:
     failure.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "sedflow.coupling.driver", str(run_dir)]
     child = subprocess.Popen(cmd + (["--transport", transport] if transport else []),
-                             start_new_session=True)
+                             start_new_session=True, env={**os.environ, failure_env: str(failure)})
     try:
         rc = child.wait()
     finally:
@@ -211,9 +212,7 @@ def _child(argv=None) -> int:
     try:
         _couple(Path(a.run_dir), a.transport)
     except (SolverError, DEMError) as e:
-        (Path(a.run_dir) / "output" / "failure.json").write_text(
-            json.dumps({"type": type(e).__name__, "message": str(e)}))
-        print(f"sedflow: {type(e).__name__}: {e}", file=sys.stderr, flush=True)
+        report(type(e).__name__, str(e))
         return 1
     return 0
 

@@ -1,0 +1,67 @@
+"""How a coupled run reports a failure to the process that supervises it.
+
+The exchange loop runs in a child process (see driver.run_case). Whatever ends it,
+an exception or a hard exit from inside a solver library, the parent must say which
+solver failed and where its log is: the child writes that to the file named by
+$SEDFLOW_FAILURE_FILE before it goes.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import threading
+import time
+from contextlib import contextmanager
+
+ENV = "SEDFLOW_FAILURE_FILE"
+
+
+def report(kind: str, message: str) -> None:
+    path = os.environ.get(ENV)
+    if path:
+        with open(path, "w") as fh:
+            json.dump({"type": kind, "message": message}, fh)
+    print(f"sedflow: {kind}: {message}", file=sys.stderr, flush=True)
+
+
+class Watchdog:
+    """Ends the process (after reporting) when a guarded call overruns its timeout:
+    a call stuck inside a C library cannot be interrupted from Python."""
+
+    def __init__(self, timeout: float):
+        self.timeout = timeout
+        self._cv = threading.Condition()
+        self._deadline = None
+        self._message = ""
+        self._stopped = False
+        self._thread = threading.Thread(target=self._watch, daemon=True, name="watchdog")
+        self._thread.start()
+
+    @contextmanager
+    def guard(self, message: str):
+        with self._cv:
+            self._deadline, self._message = time.monotonic() + self.timeout, message
+            self._cv.notify()
+        try:
+            yield
+        finally:
+            with self._cv:
+                self._deadline = None
+
+    def stop(self) -> None:
+        with self._cv:
+            self._stopped = True
+            self._cv.notify()
+
+    def _watch(self) -> None:
+        with self._cv:
+            while not self._stopped:
+                if self._deadline is None:
+                    self._cv.wait()
+                    continue
+                left = self._deadline - time.monotonic()
+                if left <= 0:
+                    report("DEMError", self._message)
+                    os._exit(3)
+                self._cv.wait(left)
