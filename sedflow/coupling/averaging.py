@@ -23,21 +23,23 @@ from scipy.sparse.linalg import splu
 from sedflow.coupling.mesh import Grid
 
 
-def _axis_weights(x: np.ndarray, edges: np.ndarray, periodic: bool):
-    """Lower/upper cell index and upper weight for linear interpolation on cell centres."""
-    c = 0.5 * (edges[1:] + edges[:-1])
-    n, length = c.size, edges[-1] - edges[0]
-    if periodic:
-        x = edges[0] + np.mod(x - edges[0], length)
-        # extend the centres by one image on each side so every x has two neighbours
-        ce = np.concatenate([[c[-1] - length], c, [c[0] + length]])
-        j = np.clip(np.searchsorted(ce, x, side="right") - 1, 0, n)
-        t = (x - ce[j]) / (ce[j + 1] - ce[j])
-        return (j - 1) % n, j % n, t
-    j = np.searchsorted(c, x, side="right") - 1          # -1 below the first centre
-    lo, hi = np.clip(j, 0, n - 1), np.clip(j + 1, 0, n - 1)
-    t = np.where(lo == hi, 0.0, (x - c[lo]) / np.where(lo == hi, 1.0, c[hi] - c[lo]))
-    return lo, hi, np.clip(t, 0.0, 1.0)
+def _axis_weights(grid: Grid, x: np.ndarray, ax: int):
+    """Lower/upper cell index and upper weight for linear interpolation between cell
+    centres; past the outermost centre at a wall all weight goes to the wall cell."""
+    e = grid.edges[ax]
+    c = 0.5 * (e[1:] + e[:-1])
+    n = c.size
+    if n == 1:
+        z = np.zeros(x.size, dtype=np.int64)
+        return z, z, np.zeros(x.size)
+    if grid.periodic[ax]:
+        length = e[-1] - e[0]
+        ce = np.concatenate([[c[-1] - length], c, [c[0] + length]])   # one image each side
+        x = e[0] + np.mod(x - e[0], length)
+        j = grid.axis_index(x, ax, ce)
+        return (j - 1) % n, j % n, (x - ce[j]) / (ce[j + 1] - ce[j])
+    j = grid.axis_index(x, ax, c)
+    return j, j + 1, np.clip((x - c[j]) / (c[j + 1] - c[j]), 0.0, 1.0)
 
 
 class Averaging:
@@ -56,7 +58,7 @@ class Averaging:
             cols, vals = g.locate(x)[:, None], np.ones((n, 1))
         else:
             (xl, xh, tx), (yl, yh, ty), (zl, zh, tz) = (
-                _axis_weights(x[:, a], g.edges[a], g.periodic[a]) for a in range(3))
+                _axis_weights(g, x[:, a], a) for a in range(3))
             ids = g.cell_id
             cols = np.stack([ids[i, j, k] for k in (zl, zh) for j in (yl, yh) for i in (xl, xh)], axis=1)
             wx, wy, wz = (np.stack([1 - t, t], axis=1) for t in (tx, ty, tz))

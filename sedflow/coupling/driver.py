@@ -29,7 +29,7 @@ from sedflow.config import CaseConfig, load_case
 from sedflow.coupling.dem import DEMError, make_transport
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.failure import ENV as failure_env, report
-from sedflow.coupling.fluid import FluidSolver, FluidState
+from sedflow.coupling.fluid import FluidSolver, FluidState, remove_exchange_dir
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.coupling.record import Recorder
@@ -142,6 +142,7 @@ def run_case(run_dir: Path, transport: str | None = None) -> dict:
             os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
         except ProcessLookupError:
             pass
+        remove_exchange_dir(run_dir / "fluid" / "exchange")
     if rc == 0:
         return json.loads((out / "timing.json").read_text())
     if failure.exists():

@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +24,25 @@ class FluidState:
     DUDt: np.ndarray       # (n, 3)
 
 
+def make_exchange_dir(xdir: Path) -> None:
+    """The exchange folder, in memory (/dev/shm) where there is one: replacing a file
+    there costs 0.1 ms against 0.4 ms on disk, once per exchange."""
+    remove_exchange_dir(xdir)
+    shm = Path("/dev/shm")
+    if shm.is_dir() and os.access(shm, os.W_OK):
+        xdir.symlink_to(tempfile.mkdtemp(prefix="sedflow-", dir=shm))
+    else:
+        xdir.mkdir(parents=True)
+
+
+def remove_exchange_dir(xdir: Path) -> None:
+    if xdir.is_symlink():
+        shutil.rmtree(os.readlink(xdir), ignore_errors=True)
+        xdir.unlink()
+    elif xdir.exists():
+        shutil.rmtree(xdir)
+
+
 class FluidSolver:
     """Starts sedflowFoam once; `step` hands it the coupling fields and returns its new state."""
 
@@ -34,7 +55,7 @@ class FluidSolver:
         self.proc: subprocess.Popen | None = None
 
     def start(self) -> FluidState:
-        self.xdir.mkdir(parents=True, exist_ok=True)
+        make_exchange_dir(self.xdir)
         fifos = {}
         for name in ("py2foam", "foam2py"):
             p = self.xdir / f"{name}.fifo"
@@ -101,6 +122,7 @@ class FluidSolver:
                 os.close(fd)
             self._log.close()
             self.proc = None
+            remove_exchange_dir(self.xdir)
 
     def __enter__(self):
         return self

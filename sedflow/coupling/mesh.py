@@ -45,14 +45,21 @@ class Grid:
 
     def locate(self, x: np.ndarray) -> np.ndarray:
         """OpenFOAM cell index of each point (points outside are clamped to the box)."""
-        ijk = []
-        for ax in range(3):
-            e = self.edges[ax]
-            xa = x[:, ax]
-            if self.periodic[ax]:
-                xa = e[0] + np.mod(xa - e[0], e[-1] - e[0])
-            ijk.append(np.clip(np.searchsorted(e, xa, side="right") - 1, 0, e.size - 2))
-        return self.cell_id[ijk[0], ijk[1], ijk[2]]
+        return self.cell_id[tuple(self.axis_index(x[:, ax], ax) for ax in range(3))]
+
+    def axis_index(self, xa: np.ndarray, ax: int, edges: np.ndarray | None = None) -> np.ndarray:
+        """Interval of each coordinate among `edges` (default: the grid lines of axis ax),
+        wrapped if the axis is periodic and clamped at its ends."""
+        e = self.edges[ax] if edges is None else edges
+        lo, length = self.edges[ax][0], self.edges[ax][-1] - self.edges[ax][0]
+        if self.periodic[ax]:
+            xa = lo + np.mod(xa - lo, length)
+        h = np.diff(e)
+        if np.allclose(h, h[0], rtol=1e-9):    # uniform: no binary search needed
+            i = np.floor((xa - e[0]) / h[0]).astype(np.int64)
+        else:
+            i = np.searchsorted(e, xa, side="right") - 1
+        return np.clip(i, 0, e.size - 2)
 
 
 @dataclass

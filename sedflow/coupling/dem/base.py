@@ -137,15 +137,21 @@ class DEMTransport(ABC):
 
 
 def sorted_state(ids, type_, x, v, omega, radius, step: int, dt: float) -> ParticleState:
-    """Build a ParticleState, copying and sorting the arrays by atom id."""
-    order = np.argsort(ids, kind="stable")
+    """Build a ParticleState, copying (once) and sorting the arrays by atom id."""
+    ids = np.asarray(ids, dtype=np.int64)
+    # LIGGGHTS often keeps creation order: then skip the sort (a hot path each exchange)
+    order = slice(None) if bool((ids[1:] > ids[:-1]).all()) else np.argsort(ids, kind="stable")
+
+    def take(a, dtype):
+        return np.array(np.asarray(a)[order], dtype=dtype, copy=isinstance(order, slice))
+
     return ParticleState(
-        ids=np.asarray(ids, dtype=np.int64)[order],
-        type=np.asarray(type_, dtype=np.int32)[order],
-        x=np.array(x, dtype=np.float64)[order],
-        v=np.array(v, dtype=np.float64)[order],
-        omega=np.array(omega, dtype=np.float64)[order],
-        radius=np.array(radius, dtype=np.float64)[order],
+        ids=take(ids, np.int64),
+        type=take(type_, np.int32),
+        x=take(x, np.float64),
+        v=take(v, np.float64),
+        omega=take(omega, np.float64),
+        radius=take(radius, np.float64),
         time=float(step) * dt if math.isfinite(dt) else math.nan,
         step=int(step),
     )
