@@ -14,6 +14,7 @@ exchange and recorded in output/particles.h5).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import signal
@@ -32,7 +33,7 @@ from sedflow.coupling.failure import ENV as failure_env, report
 from sedflow.coupling.fluid import FluidSolver, FluidState, remove_exchange_dir
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.mesh import CouplingFields, Grid
-from sedflow.coupling.record import Recorder
+from sedflow.coupling.record import FluidRecorder, Recorder
 from sedflow.models import drag as drag_laws
 from sedflow.models import forces as force_models
 
@@ -169,16 +170,19 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
     fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout)
     dem = make_transport(transport, run_dir / "dem" / "in.liggghts", run_dir / "dem",
                          run_dir / "dem" / "log.liggghts", cfg.coupling.timeout, N)
-    with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval) as rec:
+    with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval) as rec, \
+            contextlib.ExitStack() as stack:
         flow = fluid.start()
         dem.start()
         lo, hi = np.zeros(3), np.array(cfg.domain.size)
         grid = Grid.from_cells(fluid.centres, fluid.volumes, lo, hi, cfg.domain.periodic)
         coupler = Coupler(cfg, grid)
+        frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval, grid))
         p = dem.state()
         _, pending = coupler.to_mesh(p, flow)      # forces for the first interval
         forces = coupler.particle_forces(p, flow, pending)
         rec.write(0, p, forces, np.zeros(3))
+        frec.write(0, p.time, coupler.eps_s, flow)
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
         for k in range(1, n_x + 1):
             dem.set_forces(p.ids, forces.total)
@@ -188,6 +192,7 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
             flow = fluid.step(k, fields)                        # 3
             forces = coupler.particle_forces(p, flow, pending)  # 4, 5
             rec.write(k, p, forces, coupler.momentum_to_fluid(fields, flow))
+            frec.write(k, p.time, coupler.eps_s, flow)
             progress.update(p.time, k, n_x)
         progress.update(p.time, n_x, n_x, force=True)
         # The overhead ratio compares the exchange loop's wall time with the time the two

@@ -1,4 +1,10 @@
-"""Particle records of a coupled run in HDF5 (output/particles.h5).
+"""Records of a coupled run in HDF5: output/particles.h5 and output/fluid.h5.
+
+fluid.h5, one row per record: time, and x-z plane averages per cell layer in y of the
+solid fraction the fluid saw (`eps_s`) and of the fluid velocity (`Ux`); `y` and
+`y_edges` give the layers' centres and bounds.
+
+particles.h5:
 
 Datasets, one row per record: exchange, time, x (n,3), v (n,3), f_drag (n,3),
 f_explicit (n,3); and for every exchange: momentum/fluid and momentum/particles, the
@@ -59,3 +65,27 @@ class Recorder:
             self._append("v", [p.v])
             self._append("f_drag", [forces.drag])
             self._append("f_explicit", [forces.explicit])
+
+
+class FluidRecorder(Recorder):
+    def __init__(self, path: Path, interval: int, grid):
+        super().__init__(path, interval)
+        self.grid = grid
+        # plane average over x and z of each y layer: cells of a layer share one volume
+        self.layer = np.zeros(grid.ncells, dtype=np.int64)
+        for j in range(grid.cell_id.shape[1]):
+            self.layer[grid.cell_id[:, j, :].ravel()] = j
+        self.count = np.bincount(self.layer)
+
+    def _avg(self, field):
+        return np.bincount(self.layer, weights=field, minlength=self.count.size) / self.count
+
+    def write(self, k: int, t: float, eps_s: np.ndarray, flow) -> None:
+        if "y" not in self.h5:
+            e = self.grid.edges[1]
+            self.h5["y_edges"] = e
+            self.h5["y"] = 0.5 * (e[1:] + e[:-1])
+        if k % self.interval == 0:
+            self._append("time", [t])
+            self._append("eps_s", [self._avg(eps_s)])
+            self._append("Ux", [self._avg(flow.U[:, 0])])
