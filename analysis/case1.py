@@ -1,0 +1,342 @@
+"""Case 1, 'flat bed in motion' (Sun & Xiao 2016, §4.1-4.2, Table 2, Figs. 3-5).
+
+Coordinates: x streamwise, y vertical (bottom wall y = 0, top wall y = Ly), x and z
+periodic. Every time average is over the steady part of the record: t >= t_start, by
+default the second half of the record (`steady_mask`).
+
+What is measured from a run folder runs/<case>/ (see `analyse_case1`):
+- qp(t), Eq. 9: particle volume flux per unit width, m^2/s;
+- <eps_s>(y) from the particles (exact sphere-slab volumes), hb, hf = Ly - hb, eps_bed (Eq. 8);
+- qf, Re_bulk (Eq. 6) and Phi_Pois (Eq. 7) from output/fluid.h5;
+- the mobile layer thickness hm and the velocity-profile scales Um_f and h*.
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+import h5py
+import numpy as np
+import yaml
+
+from sedflow.analysis.metrics import metric
+
+FROZEN_TYPE = 3          # frozen bottom grains: no part of the flux or the mobile layer
+MOVING_THRESHOLD = 0.005  # a grain moves when |up| > 0.005 Um_f (Sun & Xiao 2016 §4.2)
+
+# Sun & Xiao (2016) Table 2: Re_bulk, Ly/dp, hf/dp, Phi_Pois, eps_bed
+TABLE2 = {
+    "1a": {"Re": 375, "Ly_over_dp": 32, "hf_over_dp": 15.0, "phi_pois": 0.14, "eps_bed": 0.62},
+    "1b": {"Re": 750, "Ly_over_dp": 32, "hf_over_dp": 15.1, "phi_pois": 0.27, "eps_bed": 0.62},
+    "1c": {"Re": 1125, "Ly_over_dp": 32, "hf_over_dp": 14.6, "phi_pois": 0.43, "eps_bed": 0.61},
+    "1d": {"Re": 1500, "Ly_over_dp": 32, "hf_over_dp": 14.0, "phi_pois": 0.63, "eps_bed": 0.58},
+    "1e": {"Re": 250, "Ly_over_dp": 28, "hf_over_dp": 11.8, "phi_pois": 0.15, "eps_bed": 0.59},
+    "1f": {"Re": 500, "Ly_over_dp": 28, "hf_over_dp": 11.2, "phi_pois": 0.33, "eps_bed": 0.63},
+    "1g": {"Re": 180, "Ly_over_dp": 24, "hf_over_dp": 6.8, "phi_pois": 0.32, "eps_bed": 0.61},
+}
+
+
+# Regressions of Kidanemariam & Uhlmann (2014b), quoted in Sun & Xiao (2016) §4.2
+def qp_regression(phi):
+    """qp / qvisc,D = 1.66 Phi_Pois^3.08 (Fig. 3a)."""
+    return 1.66 * np.asarray(phi, dtype=float) ** 3.08
+
+
+def hm_regression(phi):
+    """hm / dp = 38.01 Phi_Pois^2.03 (Fig. 4a)."""
+    return 38.01 * np.asarray(phi, dtype=float) ** 2.03
+
+
+def table2_row(case_name: str) -> tuple[str, dict]:
+    """The Table 2 row a case name refers to: 'case1a', 'case1a_smoke', '1b-long' -> '1a', ..."""
+    m = re.search(r"1([a-g])(?![a-z])", case_name.lower())
+    if not m:
+        raise KeyError(f"{case_name!r} names no Table 2 case (expected 1a..1g in the name)")
+    key = "1" + m.group(1)
+    return key, TABLE2[key]
+
+
+# ---------------------------------------------------------------- time windows, qp
+def steady_mask(t: np.ndarray, t_start: float | None = None) -> np.ndarray:
+    """Records of the steady part: t >= t_start, by default the second half of the record."""
+    t = np.asarray(t, dtype=float)
+    if t_start is None:
+        t_start = t[0] + 0.5 * (t[-1] - t[0])
+    mask = t >= t_start
+    if not mask.any():
+        raise ValueError(f"no record at or after t_start = {t_start} (record ends at {t[-1]})")
+    return mask
+
+
+def steady_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None) -> tuple[float, float]:
+    """(mean, standard deviation) of a time series over its steady part."""
+    s = np.asarray(series, dtype=float)[steady_mask(t, t_start)]
+    return float(s.mean()), float(s.std())
+
+
+def sediment_flux(vx: np.ndarray, dp: float, lx: float, lz: float) -> np.ndarray:
+    """Eq. 9: qp(t) = pi dp^3 / (6 Lx Lz) * sum over mobile grains of up,x  [m^2/s].
+    vx: (m, n) streamwise velocities of the mobile grains, one row per record."""
+    return math.pi * dp ** 3 / (6 * lx * lz) * np.asarray(vx, dtype=float).sum(axis=-1)
+
+
+# ---------------------------------------------------------------- solid fraction
+def _volume_below(edges: np.ndarray, yc: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Volume of each sphere (centre height yc, radius r) below each height in edges:
+    V(e) = pi (r^2 u - u^3/3) |_{-r}^{u},  u = clip(e - yc, -r, r).  Shape (n, len(edges))."""
+    r = np.asarray(r, dtype=float)[:, None]
+    u = np.clip(np.asarray(edges, dtype=float)[None, :] - np.asarray(yc, dtype=float)[:, None], -r, r)
+    return math.pi * (r ** 2 * u - u ** 3 / 3 + 2 * r ** 3 / 3)
+
+
+def solid_fraction_profile(y: np.ndarray, r: np.ndarray, edges: np.ndarray,
+                           lx: float, lz: float, weights: np.ndarray | None = None) -> np.ndarray:
+    """Solid fraction of each horizontal slab [edges[k], edges[k+1]]: the exact volume of
+    the spheres inside the slab over the slab volume Lx Lz dy (x, z periodic, so only the
+    height matters). y: (n,) centre heights, r: (n,) radii; weights (n,) in [0, 1] select
+    grains (e.g. the moving ones)."""
+    inside = np.diff(_volume_below(edges, y, r), axis=1)
+    if weights is not None:
+        inside = inside * np.asarray(weights, dtype=float)[:, None]
+    return inside.sum(axis=0) / (lx * lz * np.diff(edges))
+
+
+def crossing_height(y: np.ndarray, profile: np.ndarray, level: float) -> float:
+    """Topmost height where a profile falls through `level` going up (linear interpolation
+    between samples): the largest y with profile >= level just below and < level just above."""
+    y, p = np.asarray(y, dtype=float), np.asarray(profile, dtype=float)
+    above = np.nonzero(p >= level)[0]
+    if above.size == 0:
+        raise ValueError(f"the profile never reaches {level}")
+    k = above[-1]
+    if k == p.size - 1:
+        return float(y[-1])
+    return float(y[k] + (level - p[k]) * (y[k + 1] - y[k]) / (p[k + 1] - p[k]))
+
+
+def bed_height(y: np.ndarray, eps_s: np.ndarray, level: float = 0.10) -> float:
+    """hb: the (topmost) height where <eps_s> = 0.10 (Sun & Xiao 2016 §4.1); hf = Ly - hb."""
+    return crossing_height(y, eps_s, level)
+
+
+def bed_solid_fraction(y: np.ndarray, r: np.ndarray, dp: float, lx: float, lz: float) -> float:
+    """Eq. 8: eps_bed = 1/(y2 - y1) * integral_{y1}^{y2} eps_s dy, y1 = 3 dp, y2 = 6 dp,
+    evaluated exactly as the sphere volume inside that one slab."""
+    return float(solid_fraction_profile(y, r, np.array([3 * dp, 6 * dp]), lx, lz)[0])
+
+
+# ---------------------------------------------------------------- fluid
+def fluid_flow_rate(y_edges: np.ndarray, eps_s: np.ndarray, ux: np.ndarray) -> float:
+    """qf = integral (1 - eps_s) Ux dy over the layers [m^2/s] (flow rate per unit width)."""
+    return float(np.sum((1 - np.asarray(eps_s)) * np.asarray(ux) * np.diff(y_edges)))
+
+
+def galileo(dp: float, rho_p: float, rho_f: float, nu: float, g: float = 9.81) -> float:
+    """Ga = ug dp / nu, ug = sqrt((rho_p/rho_f - 1) |g| dp)."""
+    return math.sqrt((rho_p / rho_f - 1) * g * dp) * dp / nu
+
+
+def shields_poiseuille(re_bulk: float, ga: float, dp: float, hf: float) -> float:
+    """Eq. 7: Phi_Pois = 6 Re_bulk / Ga^2 (dp/hf)^2 (the Poiseuille wall stress
+    6 mu ub / hf in Shields form)."""
+    return 6 * re_bulk / ga ** 2 * (dp / hf) ** 2
+
+
+def q_visc_d(ga: float, nu: float) -> float:
+    """Eq. 10: qvisc,D = (rho_p/rho_f - 1) g dp^3 / nu = Ga^2 nu  [m^2/s]."""
+    return ga ** 2 * nu
+
+
+def q_visc_h(ga: float, nu: float, dp: float, hf: float) -> float:
+    """Eq. 11: qvisc,h = (rho_p/rho_f - 1) g hf^3 / nu = qvisc,D (hf/dp)^3  [m^2/s]."""
+    return q_visc_d(ga, nu) * (hf / dp) ** 3
+
+
+def velocity_maximum(y: np.ndarray, ux: np.ndarray) -> tuple[float, float]:
+    """(Um_f, y_max): the maximum of the mean fluid velocity profile and its height,
+    refined by the parabola through the largest sample and its two neighbours."""
+    y, u = np.asarray(y, dtype=float), np.asarray(ux, dtype=float)
+    k = int(np.argmax(u))
+    if k == 0 or k == u.size - 1:
+        return float(u[k]), float(y[k])
+    coef = np.polyfit(y[k - 1:k + 2], u[k - 1:k + 2], 2)
+    if coef[0] >= 0:
+        return float(u[k]), float(y[k])
+    y_max = -coef[1] / (2 * coef[0])
+    return float(np.polyval(coef, y_max)), float(y_max)
+
+
+def h_star(y: np.ndarray, ux: np.ndarray, ly: float) -> float:
+    """h*: distance from the top wall y = Ly down to the location of Um_f (Sun & Xiao
+    2016 §4.2, Fig. 5b,d). Fig. 5d plots h*/hf (0.5-0.7, the experiments of Aussillous
+    et al. 2013; plain Poiseuille flow over an impermeable bed gives 0.5)."""
+    return ly - velocity_maximum(y, ux)[1]
+
+
+# ---------------------------------------------------------------- mobile layer
+def moving_fraction_profile(x: np.ndarray, v: np.ndarray, r: np.ndarray, edges: np.ndarray,
+                            lx: float, lz: float, u_threshold: float) -> np.ndarray:
+    """Time-mean solid fraction of the moving grains (|up| > u_threshold) per slab.
+    x, v: (m, n, 3) records of the steady part."""
+    rows = [solid_fraction_profile(xk[:, 1], r, edges, lx, lz,
+                                   weights=np.linalg.norm(vk, axis=1) > u_threshold)
+            for xk, vk in zip(x, v)]
+    return np.mean(rows, axis=0)
+
+
+def mobile_layer_thickness(y: np.ndarray, eps_moving: np.ndarray, hb: float,
+                           eps_min: float = 0.01) -> float:
+    """hm = hb - y_m: the thickness of the layer of moving grains below the bed surface.
+
+    Grains count as moving when |up| > 0.005 Um_f (Sun & Xiao 2016 §4.2, after
+    Kidanemariam & Uhlmann 2014b). y_m is where, going down from hb, the time-mean solid
+    fraction of moving grains `eps_moving` first falls below eps_min (default 0.01, i.e.
+    ~2 % of the grains of a bed at eps_s ~ 0.6 are moving), linearly interpolated. The
+    0.01 cut-off is our choice (the paper prints no number); hm = 0 when fewer moving
+    grains than that sit at hb."""
+    y, p = np.asarray(y, dtype=float), np.asarray(eps_moving, dtype=float)
+    if np.interp(hb, y, p) < eps_min:
+        return 0.0
+    below = np.nonzero((y < hb) & (p < eps_min))[0]
+    if below.size == 0:
+        return float(hb - y[0])
+    k = below[-1]                       # highest sample under hb with few moving grains
+    y_m = y[k] + (eps_min - p[k]) * (y[k + 1] - y[k]) / (p[k + 1] - p[k])
+    return float(hb - y_m)
+
+
+# ---------------------------------------------------------------- run folder
+def read_case(run_dir: Path) -> dict:
+    """The few case.yaml entries the analysis needs (plain YAML: no schema coupling)."""
+    c = yaml.safe_load((Path(run_dir) / "case.yaml").read_text())
+    lx, ly, lz = c["domain"]["size"]
+    p, f = c["particles"], c["fluid"]
+    g = math.sqrt(sum(gi * gi for gi in c.get("gravity", [0, -9.81, 0])))
+    return {"lx": lx, "ly": ly, "lz": lz, "dp": p["diameter"], "rho_p": p["density"],
+            "rho_f": f["rho"], "nu": f["nu"], "g": g}
+
+
+def read_particles(path: Path, t_start: float | None = None) -> dict:
+    """particles.h5: time and up,x of the mobile grains for every record (for qp(t)); x, v
+    of the steady records; radius; the mobile mask (type != FROZEN_TYPE)."""
+    with h5py.File(path) as h5:
+        t = h5["time"][:]
+        idx = np.nonzero(steady_mask(t, t_start))[0]
+        steady = slice(idx[0], idx[-1] + 1)
+        mobile = h5["type"][:] != FROZEN_TYPE
+        return {"time": t, "vx_mobile": h5["v"][:, :, 0][:, mobile], "x": h5["x"][steady],
+                "v": h5["v"][steady], "radius": h5["radius"][:], "mobile": mobile}
+
+
+def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float | None = None) -> dict:
+    """Every Case 1 quantity of one run folder: arrays (series, profiles) and scalars (SI).
+    bin_width: slab thickness of the particle profiles, default dp/10."""
+    run_dir = Path(run_dir)
+    c = read_case(run_dir)
+    dp, lx, ly, lz, nu = c["dp"], c["lx"], c["ly"], c["lz"], c["nu"]
+    p = read_particles(run_dir / "output" / "particles.h5", t_start)
+    t, r, mob = p["time"], p["radius"], p["mobile"]
+    qp = sediment_flux(p["vx_mobile"], dp, lx, lz)
+    qp_mean, qp_std = steady_stats(t, qp, t_start)
+
+    nb = max(1, int(round(ly / (bin_width or dp / 10))))
+    edges = np.linspace(0.0, ly, nb + 1)
+    yc = 0.5 * (edges[1:] + edges[:-1])
+    heights = p["x"][:, :, 1]           # all grains, frozen ones too: they are bed
+    eps = np.mean([solid_fraction_profile(yk, r, edges, lx, lz) for yk in heights], axis=0)
+    eps_bed = float(np.mean([bed_solid_fraction(yk, r, dp, lx, lz) for yk in heights]))
+    hb = bed_height(yc, eps)
+    hf = ly - hb
+
+    with h5py.File(run_dir / "output" / "fluid.h5") as h5:
+        tf, y_f, y_edges = h5["time"][:], h5["y"][:], h5["y_edges"][:]
+        sel = steady_mask(tf, t_start)
+        eps_f, ux = h5["eps_s"][:][sel].mean(axis=0), h5["Ux"][:][sel].mean(axis=0)
+    qf = fluid_flow_rate(y_edges, eps_f, ux)
+    um, y_max = velocity_maximum(y_f, ux)
+    ga = galileo(dp, c["rho_p"], c["rho_f"], nu, c["g"])
+    eps_moving = moving_fraction_profile(p["x"][:, mob], p["v"][:, mob], r[mob], edges, lx, lz,
+                                         MOVING_THRESHOLD * um)
+    hm = mobile_layer_thickness(yc, eps_moving, hb)
+    re_bulk = qf / nu
+    return {
+        "time": t, "qp": qp,
+        "y": yc, "eps_s": eps, "eps_s_moving": eps_moving,
+        "y_fluid": y_f, "Ux": ux, "eps_s_fluid": eps_f,
+        "scalars": {
+            "dp": dp, "Lx": lx, "Ly": ly, "Lz": lz, "nu": nu, "Ga": ga,
+            "t_start": float(t[steady_mask(t, t_start)][0]),
+            "qp_mean": qp_mean, "qp_std": qp_std, "hb": hb, "hf": hf, "eps_bed": eps_bed,
+            "qf": qf, "re_bulk": re_bulk, "phi_pois": shields_poiseuille(re_bulk, ga, dp, hf),
+            "q_visc_D": q_visc_d(ga, nu), "q_visc_h": q_visc_h(ga, nu, dp, hf),
+            "Um_f": um, "h_star": ly - y_max, "hm": hm,
+        },
+    }
+
+
+def metrics_from_analysis(a: dict, row: dict) -> dict:
+    """The Case 1 metrics (metric shape) from `analyse_case1` output and a TABLE2 row."""
+    s = a["scalars"]
+    dp, phi = s["dp"], s["phi_pois"]
+    qvd = s["q_visc_D"]
+    return {
+        "phi_pois": metric(phi, row["phi_pois"], 0.25, "-", report_only=True),
+        "qp_over_qviscD": metric(s["qp_mean"] / qvd, float(qp_regression(phi)), 0.25, "-",
+                                 std=s["qp_std"] / qvd, phi_pois=phi,
+                                 reference_source="1.66 Phi_Pois^3.08 at the measured Phi_Pois"),
+        "hm_over_dp": metric(s["hm"] / dp, float(hm_regression(phi)), 0.25, "-", phi_pois=phi,
+                             reference_source="38.01 Phi_Pois^2.03 at the measured Phi_Pois"),
+        "eps_bed_abs": metric(s["eps_bed"], row["eps_bed"], 0.03, "-", absolute=True),
+        "hf_over_dp": metric(s["hf"] / dp, row["hf_over_dp"], 0.05, "-"),
+        "re_bulk": metric(s["re_bulk"], row["Re"], 0.1, "-"),
+        "h_star_over_hf_abs": metric(s["h_star"] / s["hf"], 0.6, 0.1, "-", absolute=True,
+                                     reference_source="Fig. 5d: 0.5-0.7"),
+    }
+
+
+def case1_metrics(run_dir: Path, reference_row: dict, t_start: float | None = None) -> dict:
+    """Metrics of one Case 1 run against its Table 2 row (see `metrics_from_analysis`)."""
+    return metrics_from_analysis(analyse_case1(run_dir, t_start), reference_row)
+
+
+# ---------------------------------------------------------------- files
+ARRAYS = ("time", "qp", "y", "eps_s", "eps_s_moving", "y_fluid", "Ux", "eps_s_fluid")
+
+
+def write_series(path: Path, a: dict, case: str, table2_key: str) -> None:
+    """series.h5: datasets time, qp (m^2/s), y, eps_s, eps_s_moving (particle profiles on
+    slab centres), y_fluid, Ux, eps_s_fluid (steady-mean fluid profiles); root attributes:
+    every scalar of `analyse_case1` (SI) plus case and table2 (e.g. '1a')."""
+    with h5py.File(path, "w") as h5:
+        for name in ARRAYS:
+            h5[name] = np.asarray(a[name], dtype=float)
+        for k, val in a["scalars"].items():
+            h5.attrs[k] = val
+        h5.attrs["case"], h5.attrs["table2"] = case, table2_key
+
+
+def read_series(path: Path) -> dict:
+    """Inverse of `write_series`: arrays at the top level, attributes under 'scalars'."""
+    with h5py.File(path) as h5:
+        out = {name: h5[name][:] for name in ARRAYS if name in h5}
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
+    out["case"], out["table2"] = str(attrs.pop("case")), str(attrs.pop("table2"))
+    out["scalars"] = {k: float(v) for k, v in attrs.items()}
+    return out
+
+
+def write_case1(run_dir: Path, out_dir: Path, case_name: str | None = None,
+                t_start: float | None = None) -> dict:
+    """Analyse runs/<case>/ and write out_dir/metrics.json and out_dir/series.h5.
+    case_name (default: the run folder's name) picks the Table 2 row, e.g. 'case1a_smoke' -> 1a."""
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    case_name = case_name or run_dir.name
+    key, row = table2_row(case_name)
+    a = analyse_case1(run_dir, t_start)
+    m = metrics_from_analysis(a, row)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_series(out_dir / "series.h5", a, case_name, key)
+    (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    return m

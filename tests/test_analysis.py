@@ -1,0 +1,213 @@
+"""Case 1 analysis, figures and report against synthetic data with known answers (no solvers)."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from sedflow.analysis import case1 as c1
+
+DP = 5e-4
+NU = 5e-6
+
+
+# ---------------------------------------------------------------- synthetic inputs
+def lattice(nx: int, nlayers: int, nz: int, dp: float = DP) -> np.ndarray:
+    """Simple cubic lattice of touching spheres, layer k centred at (k + 1/2) dp."""
+    i, j, k = np.meshgrid(np.arange(nx), np.arange(nlayers), np.arange(nz), indexing="ij")
+    return (np.stack([i, j, k], axis=-1).reshape(-1, 3) + 0.5) * dp
+
+
+def poiseuille(y: np.ndarray, y0: float, y1: float, um: float) -> np.ndarray:
+    """Plane Poiseuille profile of maximum um between y0 and y1, zero below y0."""
+    return np.where(y > y0, 4 * um * (y - y0) * (y1 - y) / (y1 - y0) ** 2, 0.0)
+
+
+def make_run(root: Path, name: str = "case1a_test", nx=8, nlayers=10, nz=4, ly_over_dp=20,
+             moving_layers=2, speeds=(0.0, 0.01, 0.02, 0.04), um=0.2, ny_fluid=400) -> dict:
+    """A run folder with a lattice bed: the bottom layer frozen (type 3), the top
+    `moving_layers` layers moving in x at speeds[k] in record k, a Poiseuille flow of
+    maximum um above hb_fluid = nlayers dp. Returns the known answers."""
+    run = root / name
+    (run / "output").mkdir(parents=True)
+    lx, ly, lz = nx * DP, ly_over_dp * DP, nz * DP
+    case = {"name": name, "gravity": [0.0, -9.81, 0.0],
+            "domain": {"size": [lx, ly, lz], "cells": [nx, ny_fluid, nz]},
+            "particles": {"diameter": DP, "density": 2500.0, "count": nx * nlayers * nz},
+            "fluid": {"nu": NU, "rho": 1000.0, "mean_velocity": 0.1}}
+    (run / "case.yaml").write_text(yaml.safe_dump(case))
+    x = lattice(nx, nlayers, nz)
+    layer = np.floor(x[:, 1] / DP).astype(int)
+    moving = layer >= nlayers - moving_layers
+    types = np.where(layer == 0, 3, 1)
+    t = np.arange(len(speeds), dtype=float)
+    v = np.zeros((len(speeds),) + x.shape)
+    v[:, moving, 0] = np.asarray(speeds)[:, None]
+    with h5py.File(run / "output" / "particles.h5", "w") as h5:
+        h5["ids"], h5["type"], h5["radius"] = np.arange(x.shape[0]), types, np.full(x.shape[0], DP / 2)
+        h5["time"], h5["x"], h5["v"] = t, np.repeat(x[None], len(speeds), axis=0), v
+    edges = np.linspace(0, ly, ny_fluid + 1)
+    yf = 0.5 * (edges[1:] + edges[:-1])
+    hb_f = nlayers * DP
+    ux = poiseuille(yf, hb_f, ly, um)
+    with h5py.File(run / "output" / "fluid.h5", "w") as h5:
+        h5["y"], h5["y_edges"], h5["time"] = yf, edges, t
+        h5["eps_s"] = np.repeat(np.where(yf < hb_f, 0.5, 0.0)[None], len(t), axis=0)
+        h5["Ux"] = np.repeat(ux[None], len(t), axis=0)
+    (run / "output" / "timing.json").write_text(json.dumps({"loop_wall_seconds": 12.5,
+                                                            "total_wall_seconds": 14.0}))
+    steady = np.asarray(speeds)[len(speeds) // 2:]
+    n_moving = int(moving.sum())
+    flux = math.pi * DP ** 3 / (6 * lx * lz) * n_moving
+    return {"run": run, "qp_mean": flux * steady.mean(), "qp_std": flux * steady.std(),
+            "qf": 2 / 3 * um * (ly - hb_f), "h_star": (ly - hb_f) / 2, "um": um, "ly": ly,
+            # top layer centre + the height where a sphere's cross-section fills 0.1 of dp^2
+            "hb": (nlayers - 0.5) * DP + math.sqrt(0.25 - 0.1 / math.pi) * DP,
+            "hm_bottom": (nlayers - moving_layers) * DP}
+
+
+# ---------------------------------------------------------------- unit tests
+def test_steady_mask_default_second_half_and_start():
+    t = np.linspace(0, 10, 11)
+    assert c1.steady_mask(t).sum() == 6
+    assert c1.steady_mask(t, 8.0).sum() == 3
+    with pytest.raises(ValueError):
+        c1.steady_mask(t, 11.0)
+
+
+def test_steady_stats():
+    t = np.arange(4.0)
+    assert c1.steady_stats(t, [9, 9, 1, 3]) == (2.0, 1.0)
+
+
+def test_sediment_flux_units_and_value():
+    # 10 grains at 0.1 m/s in a 1 cm x 1 cm box: pi dp^3/6 * 10 * 0.1 / 1e-4 m^2/s
+    q = c1.sediment_flux(np.full((3, 10), 0.1), DP, 0.01, 0.01)
+    assert q.shape == (3,)
+    np.testing.assert_allclose(q, math.pi * DP ** 3 / 6 * 1.0 / 1e-4)
+
+
+def test_sphere_volume_in_slabs_is_exact():
+    r = np.array([1.0])
+    full = c1.solid_fraction_profile(np.array([0.0]), r, np.array([-2.0, 2.0]), 1.0, 1.0)
+    assert full[0] * 4 == pytest.approx(4 / 3 * math.pi)
+    halves = c1.solid_fraction_profile(np.array([0.0]), r, np.array([-1.0, 0.0, 1.0]), 1.0, 1.0)
+    np.testing.assert_allclose(halves, [2 / 3 * math.pi] * 2)
+    # cap of height 0.5: pi h^2 (3r - h)/3
+    cap = c1.solid_fraction_profile(np.array([0.0]), r, np.array([0.5, 1.5]), 1.0, 1.0)
+    assert cap[0] == pytest.approx(math.pi * 0.25 * 2.5 / 3)
+
+
+def test_lattice_solid_fraction_and_eps_bed():
+    x = lattice(6, 8, 4)
+    r = np.full(x.shape[0], DP / 2)
+    edges = np.arange(9) * DP
+    prof = c1.solid_fraction_profile(x[:, 1], r, edges, 6 * DP, 4 * DP)
+    np.testing.assert_allclose(prof, math.pi / 6)
+    assert c1.bed_solid_fraction(x[:, 1], r, DP, 6 * DP, 4 * DP) == pytest.approx(math.pi / 6)
+
+
+def test_crossing_height_linear_profile_and_topmost():
+    y = np.linspace(0, 1, 11)
+    assert c1.bed_height(y, 0.5 - 0.5 * y) == pytest.approx(0.8)
+    bumpy = np.array([0.6, 0.0, 0.6, 0.3, 0.0])     # two crossings: the top one counts
+    assert c1.crossing_height(np.arange(5.0), bumpy, 0.1) == pytest.approx(3 + 2 / 3)
+
+
+def test_fluid_flow_rate_poiseuille():
+    edges = np.linspace(0, 1, 2001)
+    y = 0.5 * (edges[1:] + edges[:-1])
+    ux = poiseuille(y, 0.25, 1.0, 3.0)
+    eps = np.where(y < 0.25, 0.6, 0.0)
+    assert c1.fluid_flow_rate(edges, eps, ux) == pytest.approx(2 / 3 * 3.0 * 0.75, rel=1e-5)
+    # inside the bed only the pore fraction carries flow
+    assert c1.fluid_flow_rate(np.array([0, 1.0]), np.array([0.6]), np.array([2.0])) == pytest.approx(0.8)
+
+
+def test_dimensionless_numbers_case1():
+    ga = c1.galileo(DP, 2500, 1000, NU)
+    assert ga == pytest.approx(8.6, abs=0.05)                       # Table 1
+    assert c1.q_visc_d(ga, NU) == pytest.approx(1.5 * 9.81 * DP ** 3 / NU)   # Eq. 10
+    assert c1.q_visc_h(ga, NU, DP, 15 * DP) == pytest.approx(c1.q_visc_d(ga, NU) * 15 ** 3)
+    for row in c1.TABLE2.values():                                  # Eq. 7 reproduces Table 2
+        phi = c1.shields_poiseuille(row["Re"], ga, DP, row["hf_over_dp"] * DP)
+        assert phi == pytest.approx(row["phi_pois"], rel=0.06)
+
+
+def test_velocity_maximum_and_h_star():
+    y = np.linspace(0.0, 1.0, 37)
+    ux = poiseuille(y, 0.2, 1.0, 2.0)
+    um, ym = c1.velocity_maximum(y, ux)
+    assert (um, ym) == (pytest.approx(2.0), pytest.approx(0.6))
+    assert c1.h_star(y, ux, 1.0) == pytest.approx(0.4)              # = hf / 2
+
+
+def test_mobile_layer_thickness():
+    y = np.arange(0.05, 2.0, 0.1)
+    step = np.where((y > 0.8) & (y < 1.6), 0.3, 0.0)                # moving grains in 0.8..1.6
+    assert c1.mobile_layer_thickness(y, step, hb=1.5) == pytest.approx(1.5 - 0.8, abs=0.06)
+    assert c1.mobile_layer_thickness(y, np.zeros_like(y), hb=1.5) == 0.0
+    y = np.linspace(0.0, 2.0, 21)
+    lin = np.clip(y - 1.0, 0, None)                                 # 0.01 reached at y = 1.01
+    assert c1.mobile_layer_thickness(y, lin, hb=1.5) == pytest.approx(0.49)
+
+
+def test_moving_fraction_profile_counts_only_fast_grains():
+    x = lattice(4, 2, 4)[None]
+    v = np.zeros_like(x)
+    v[0, x[0, :, 1] > DP, 0] = 1.0                                  # upper layer moves
+    edges = np.array([0, DP, 2 * DP])
+    prof = c1.moving_fraction_profile(x, v, np.full(x.shape[1], DP / 2), edges, 4 * DP, 4 * DP, 0.5)
+    np.testing.assert_allclose(prof, [0, math.pi / 6])
+
+
+def test_table2_row_names():
+    assert c1.table2_row("case1a")[0] == "1a"
+    assert c1.table2_row("case1c_smoke")[0] == "1c"
+    assert c1.table2_row("1g")[1]["Re"] == 180
+    with pytest.raises(KeyError):
+        c1.table2_row("settling")
+
+
+def test_analyse_case1_on_a_synthetic_run(tmp_path):
+    known = make_run(tmp_path)
+    a = c1.analyse_case1(known["run"])
+    s = a["scalars"]
+    assert s["qp_mean"] == pytest.approx(known["qp_mean"])
+    assert s["qp_std"] == pytest.approx(known["qp_std"])
+    assert s["hb"] == pytest.approx(known["hb"], abs=0.02 * DP)
+    assert s["hf"] == pytest.approx(known["ly"] - known["hb"], abs=0.02 * DP)
+    assert s["eps_bed"] == pytest.approx(math.pi / 6)
+    assert s["qf"] == pytest.approx(known["qf"], rel=1e-4)
+    assert s["re_bulk"] == pytest.approx(known["qf"] / NU, rel=1e-4)
+    assert s["Um_f"] == pytest.approx(known["um"], rel=1e-4)
+    assert s["h_star"] == pytest.approx(known["h_star"], rel=1e-3)
+    # moving grains fill the top two layers: hm = hb - their bottom, to one bin (dp/10)
+    assert s["hm"] == pytest.approx(known["hb"] - known["hm_bottom"], abs=0.1 * DP)
+    assert s["phi_pois"] == pytest.approx(
+        c1.shields_poiseuille(s["re_bulk"], s["Ga"], DP, s["hf"]))
+
+
+def test_write_case1_files_and_metric_shape(tmp_path):
+    known = make_run(tmp_path)
+    out = tmp_path / "results" / "case1a_test"
+    m = c1.write_case1(known["run"], out, "case1a_test")
+    on_disk = json.loads((out / "metrics.json").read_text())
+    assert set(on_disk) == set(m) >= {"phi_pois", "qp_over_qviscD", "hm_over_dp", "eps_bed_abs",
+                                      "hf_over_dp", "re_bulk"}
+    for entry in on_disk.values():
+        assert {"value", "reference", "tolerance", "unit", "pass"} <= set(entry)
+    phi = m["phi_pois"]["value"]
+    assert m["qp_over_qviscD"]["reference"] == pytest.approx(1.66 * phi ** 3.08)
+    assert m["hm_over_dp"]["reference"] == pytest.approx(38.01 * phi ** 2.03)
+    assert m["eps_bed_abs"]["reference"] == 0.62 and m["re_bulk"]["reference"] == 375
+    assert m["eps_bed_abs"]["pass"] is (abs(math.pi / 6 - 0.62) <= 0.03)
+    s = c1.read_series(out / "series.h5")
+    assert s["case"] == "case1a_test" and s["table2"] == "1a"
+    assert s["qp"].shape == (4,) and s["Ux"].shape == (400,)
+    assert s["scalars"]["hf"] == pytest.approx(known["ly"] - known["hb"], abs=0.02 * DP)
