@@ -41,10 +41,12 @@ def context(cfg: CaseConfig) -> dict:
     ctx.update(
         c={**cfg.contact.model_dump(), **cfg.contact_model.summary()},
         cfd_steps_per_exchange=cfg.cfd_steps_per_exchange,
+        cfd_dt=cfg.cfd_dt, dem_dt=cfg.dem_dt,
         g_mag=g_mag, g_dir=[c / g_mag for c in g],
         cyclic_patches=cyclic,
         seed=_next_prime(cfg.particles.placement.seed),
         thermo_every=max(1, cfg.coupling.dem_steps_per_exchange * 1000),
+        bed_file=None,
     )
     return ctx
 

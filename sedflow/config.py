@@ -43,7 +43,7 @@ class Domain(_Strict):
 class Fluid(_Strict):
     nu: float = Field(gt=0, description="kinematic viscosity, m^2/s")
     rho: float = Field(gt=0, description="density, kg/m^3")
-    timestep: float = Field(gt=0, description="CFD time step, s")
+    timestep: float | Literal["auto"] = Field("auto", description="CFD time step, s; auto: one per exchange")
     turbulence: Literal["laminar", "LES"] = "laminar"
     mean_velocity: float | None = Field(None, description="bulk velocity in x held by meanVelocityForce, m/s")
     top: Literal["wall", "slip"] = "wall"
@@ -79,7 +79,7 @@ class Contact(_Strict):
 
 
 class DEM(_Strict):
-    timestep: float = Field(gt=0, description="DEM time step, s")
+    timestep: float | Literal["auto"] = Field("auto", description="DEM time step, s; auto: contact time / 50")
     transport: Literal["library", "files"] = "library"
 
 
@@ -120,12 +120,21 @@ class CaseConfig(_Strict):
 
     # --- derived quantities (computed once; written to the run's metadata) ---
     @property
+    def dem_dt(self) -> float:
+        dt = self.dem.timestep
+        return self.contact_model.contact_time / 50 if dt == "auto" else dt
+
+    @property
+    def cfd_dt(self) -> float:
+        return self.exchange_interval if self.fluid.timestep == "auto" else self.fluid.timestep
+
+    @property
     def exchange_interval(self) -> float:
-        return self.coupling.dem_steps_per_exchange * self.dem.timestep
+        return self.coupling.dem_steps_per_exchange * self.dem_dt
 
     @property
     def cfd_steps_per_exchange(self) -> int:
-        return round(self.exchange_interval / self.fluid.timestep)
+        return round(self.exchange_interval / self.cfd_dt)
 
     @property
     def n_exchanges(self) -> int:
@@ -142,6 +151,8 @@ class CaseConfig(_Strict):
         ug = math.sqrt((p.density / f.rho - 1.0) * g * p.diameter)
         c = self.contact_model
         return {
+            "dem_timestep": self.dem_dt,
+            "cfd_timestep": self.cfd_dt,
             "exchange_interval": self.exchange_interval,
             "cfd_steps_per_exchange": self.cfd_steps_per_exchange,
             "n_exchanges": self.n_exchanges,
@@ -152,16 +163,16 @@ class CaseConfig(_Strict):
 
     @model_validator(mode="after")
     def _check_times(self):
-        ratio = self.exchange_interval / self.fluid.timestep
+        ratio = self.exchange_interval / self.cfd_dt
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
             raise ValueError(
                 f"coupling.dem_steps_per_exchange: exchange interval {self.exchange_interval:g} s "
                 f"(= {self.coupling.dem_steps_per_exchange} x dem.timestep) is not a whole number of "
-                f"CFD steps (fluid.timestep = {self.fluid.timestep:g} s); make it a multiple")
+                f"CFD steps (fluid.timestep = {self.cfd_dt:g} s); make it a multiple")
         tc = self.contact_model.contact_time
-        if self.dem.timestep > tc / 10:
+        if self.dem_dt > tc / 10:
             raise ValueError(
-                f"dem.timestep: {self.dem.timestep:g} s is above a tenth of the contact time "
+                f"dem.timestep: {self.dem_dt:g} s is above a tenth of the contact time "
                 f"({tc:.3g} s); use at most {tc / 10:.3g} s (sedflow suggests tc/50 = {tc / 50:.3g} s)")
         from sedflow.models import drag, forces  # late import: models import nothing from here
         if self.coupling.drag not in drag.DRAG_LAWS:

@@ -52,9 +52,9 @@ def test_timestep_error_says_the_limit():
 
 def test_cli_refuses_bad_case_before_solvers(tmp_path, capsys):
     from sedflow.cli import main
-    bad = {"cases": {"x": settling(fluid__timestep=None)}}
+    bad = {"cases": {"x": settling(fluid__nu=None)}}
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(bad))
     rc = main(["prepare", "x", str(tmp_path / "run"), "--catalogue", str(tmp_path / "c.yaml")])
     assert rc == 2
-    assert "fluid.timestep" in capsys.readouterr().err
+    assert "fluid.nu" in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
