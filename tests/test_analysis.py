@@ -211,3 +211,63 @@ def test_write_case1_files_and_metric_shape(tmp_path):
     assert s["case"] == "case1a_test" and s["table2"] == "1a"
     assert s["qp"].shape == (4,) and s["Ux"].shape == (400,)
     assert s["scalars"]["hf"] == pytest.approx(known["ly"] - known["hb"], abs=0.02 * DP)
+
+
+# ---------------------------------------------------------------- figures and report
+@pytest.fixture
+def results(tmp_path):
+    """results/ with two Case 1 analyses of synthetic runs and a settling metrics.json."""
+    runs, res = tmp_path / "runs", tmp_path / "results"
+    for name, speeds in (("case1a_test", (0.0, 0.01, 0.02, 0.04)), ("case1b_test", (0.05, 0.05, 0.06, 0.07))):
+        c1.write_case1(make_run(runs, name, speeds=speeds)["run"], res / name, name)
+    (runs / "case1a_test" / "dem").mkdir()
+    (runs / "case1a_test" / "dem" / "log.liggghts").write_text(
+        "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled 2022-01-26 by buildd)\n")
+    (res / "settling").mkdir()
+    (res / "settling" / "metrics.json").write_text(json.dumps(
+        {"terminal_velocity": {"value": 0.05, "reference": 0.1, "tolerance": 0.02, "unit": "m/s",
+                               "pass": False}}))
+    return tmp_path
+
+
+def test_make_figures_writes_png_svg_csv(results):
+    from sedflow.analysis.figures import make_figures
+    out = results / "figures"
+    made = make_figures(results / "results", out)
+    assert set(made) == {"fig3a_flux", "fig4a_mobile_layer", "fig5a_velocity",
+                         "fig5b_velocity_normalised", "table2"}
+    for name, png in made.items():
+        assert png.stat().st_size > 1000 and (out / f"{name}.svg").is_file()
+    table = (out / "table2.csv").read_text().splitlines()
+    assert len(table) == 3 and "hf/dp_paper" in table[0] and table[1].startswith("case1a_test,1a")
+
+
+def test_make_figures_with_one_case_and_with_none(results, tmp_path):
+    import shutil
+    from sedflow.analysis.figures import make_figures
+    shutil.rmtree(results / "results" / "case1b_test")
+    assert len(make_figures(results / "results", tmp_path / "one")) == 5
+    assert make_figures(tmp_path / "nothing", tmp_path / "none") == {}
+
+
+def test_report_is_self_contained_and_marks_failures(results):
+    from sedflow.analysis.report import make_report
+    html = make_report(results / "results", results / "report.html", runs_dir=results / "runs").read_text()
+    assert "<img" in html and 'src="data:image/png;base64,' in html
+    assert 'src="http' not in html and "href=" not in html          # nothing external
+    assert html.count('class="fail"') >= 1 and "terminal_velocity" in html
+    assert "LIGGGHTS-PUBLIC 3.8.0" in html and "12.5" in html        # log version, wall time
+    short = html.split("<h2>What fell short</h2>")[1].split("<h2>")[0]
+    assert "settling" in short and "terminal_velocity" in short
+    assert "Sun &amp; Xiao (2016) Fig. 3a" in html
+
+
+def test_report_with_only_settling(tmp_path):
+    from sedflow.analysis.report import make_report
+    res = tmp_path / "results" / "settling"
+    res.mkdir(parents=True)
+    (res / "metrics.json").write_text(json.dumps(
+        {"terminal_velocity": {"value": 0.1, "reference": 0.1, "tolerance": 0.02, "unit": "m/s",
+                               "pass": True}}))
+    html = make_report(tmp_path / "results", tmp_path / "r.html", runs_dir=tmp_path / "runs").read_text()
+    assert "1 of 1 metrics pass" in html and "No figures" in html and "<img" not in html

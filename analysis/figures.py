@@ -1,0 +1,178 @@
+"""Case 1 figures against Sun & Xiao (2016): Fig. 3a (flux), 4a (mobile layer), 5a/5b
+(velocity profiles) and the Table 2 comparison, from results/case1*/{series.h5,metrics.json}.
+Each figure is written as PNG and SVG; `make_figures` works with any subset of cases."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from sedflow.analysis.case1 import TABLE2, hm_regression, qp_regression, read_series  # noqa: E402
+
+# name -> (caption, what it compares with); the report uses the same text
+FIGURES = {
+    "fig3a_flux": ("Sediment flux qp/qvisc,D (Eq. 9, 10) against Phi_Pois (Eq. 7); mean and "
+                   "standard deviation over the steady part of each run.",
+                   "Sun & Xiao (2016) Fig. 3a: regression 1.66 Phi_Pois^3.08 of Kidanemariam & "
+                   "Uhlmann (2014b); open markers: the paper's Table 2 Phi_Pois on that line."),
+    "fig4a_mobile_layer": ("Mobile layer thickness hm/dp (grains with |up| > 0.005 Um_f) "
+                           "against Phi_Pois.",
+                           "Sun & Xiao (2016) Fig. 4a: regression 38.01 Phi_Pois^2.03 of "
+                           "Kidanemariam & Uhlmann (2014b)."),
+    "fig5a_velocity": ("Time-averaged fluid velocity profiles <Ux>(y), steady part; the dashed "
+                       "line marks each case's bed height hb.",
+                       "Sun & Xiao (2016) Fig. 5a (non-zero flow inside the bed)."),
+    "fig5b_velocity_normalised": ("Ux/Um_f against (y - Ly)/h*, h* the distance from the top "
+                                  "wall to the velocity maximum.",
+                                  "Sun & Xiao (2016) Fig. 5b; Poiseuille flow (dashed) for "
+                                  "reference; Fig. 5d: h*/hf = 0.5-0.7."),
+    "table2": ("Ours against the paper's Table 2: Re_bulk, hf/dp, Phi_Pois, eps_bed.",
+               "Sun & Xiao (2016) Table 2."),
+}
+
+
+def load_results(results_dir: Path) -> list[dict]:
+    """Every results_dir/case1*/ holding a series.h5, read, with its metrics.json (if any)."""
+    cases = []
+    for d in sorted(Path(results_dir).glob("case1*")):
+        if not (d / "series.h5").is_file():
+            continue
+        s = read_series(d / "series.h5")
+        mfile = d / "metrics.json"
+        s["metrics"] = json.loads(mfile.read_text()) if mfile.is_file() else {}
+        s["name"] = d.name
+        cases.append(s)
+    return cases
+
+
+def save(fig, out_dir: Path, name: str) -> Path:
+    """Write fig as out_dir/name.png and .svg; return the PNG path."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(out_dir / f"{name}.{ext}", dpi=150)
+    plt.close(fig)
+    return out_dir / f"{name}.png"
+
+
+def _phi_axis(ax, ylabel: str):
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\Phi_{Pois}$")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def _regression_plot(cases, regression, value, error, ylabel, label):
+    """Our points (value(case), error(case)) against Phi_Pois, with the regression line and
+    the paper's Table 2 Phi_Pois marked on it."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    phi_line = np.logspace(-1.3, 0.2, 100)
+    ax.plot(phi_line, regression(phi_line), "k-", lw=1, label=label)
+    paper_phi = np.array([row["phi_pois"] for row in TABLE2.values()])
+    ax.plot(paper_phi, regression(paper_phi), "o", mfc="none", mec="0.5",
+            label=r"paper's Table 2 $\Phi_{Pois}$")
+    for c in cases:
+        y = value(c)
+        if y <= 0:
+            ax.annotate(f"{c['name']}: {y:.3g} (not > 0)", (0.03, 0.03), xycoords="axes fraction",
+                        fontsize=7)
+            continue
+        ax.errorbar([c["scalars"]["phi_pois"]], [y], yerr=[error(c)], fmt="s", capsize=3,
+                    label=f"{c['name']} (sedflow)")
+    _phi_axis(ax, ylabel)
+    return fig
+
+
+def fig3a(cases, out_dir: Path) -> Path:
+    """Fig. 3a: qp/qvisc,D against Phi_Pois, error bars = std of qp over the steady part."""
+    fig = _regression_plot(
+        cases, qp_regression,
+        lambda c: c["scalars"]["qp_mean"] / c["scalars"]["q_visc_D"],
+        lambda c: c["scalars"]["qp_std"] / c["scalars"]["q_visc_D"],
+        r"$q_p / q_{visc,D}$", r"$1.66\,\Phi^{3.08}$ (K&U 2014)")
+    return save(fig, out_dir, "fig3a_flux")
+
+
+def fig4a(cases, out_dir: Path) -> Path:
+    """Fig. 4a: hm/dp against Phi_Pois."""
+    fig = _regression_plot(cases, hm_regression,
+                           lambda c: c["scalars"]["hm"] / c["scalars"]["dp"], lambda c: 0.0,
+                           r"$h_m / d_p$", r"$38.01\,\Phi^{2.03}$ (K&U 2014)")
+    return save(fig, out_dir, "fig4a_mobile_layer")
+
+
+def fig5a(cases, out_dir: Path) -> Path:
+    """Fig. 5a: y/dp against the mean fluid velocity Ux (m/s), per case."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for c in cases:
+        s = c["scalars"]
+        line, = ax.plot(c["Ux"], c["y_fluid"] / s["dp"], label=c["name"])
+        ax.axhline(s["hb"] / s["dp"], ls="--", lw=0.8, color=line.get_color())
+    ax.set_xlabel(r"$\langle U_x \rangle$ (m/s)")
+    ax.set_ylabel(r"$y / d_p$")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return save(fig, out_dir, "fig5a_velocity")
+
+
+def fig5b(cases, out_dir: Path) -> Path:
+    """Fig. 5b: Ux/Um_f against (y - Ly)/h*."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    yt = np.linspace(-2, 0, 101)
+    ax.plot(1 - (yt + 1) ** 2, yt, "k--", lw=1, label="Poiseuille")
+    for c in cases:
+        s = c["scalars"]
+        ax.plot(c["Ux"] / s["Um_f"], (c["y_fluid"] - s["Ly"]) / s["h_star"],
+                label=f"{c['name']} (h*/hf = {s['h_star'] / s['hf']:.2f})")
+    ax.set_xlabel(r"$U_x / U_f^m$")
+    ax.set_ylabel(r"$\tilde y / h^*$")
+    ax.set_xlim(-0.05, 1.1)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return save(fig, out_dir, "fig5b_velocity_normalised")
+
+
+def table2_comparison(cases) -> pd.DataFrame:
+    """One row per case: ours and the paper's Re_bulk, hf/dp, Phi_Pois, eps_bed."""
+    rows = []
+    for c in cases:
+        s, ref = c["scalars"], TABLE2[c["table2"]]
+        rows.append({"case": c["name"], "table2": c["table2"],
+                     "Re": s["re_bulk"], "Re_paper": ref["Re"],
+                     "hf/dp": s["hf"] / s["dp"], "hf/dp_paper": ref["hf_over_dp"],
+                     "Phi_Pois": s["phi_pois"], "Phi_Pois_paper": ref["phi_pois"],
+                     "eps_bed": s["eps_bed"], "eps_bed_paper": ref["eps_bed"]})
+    return pd.DataFrame(rows)
+
+
+def table2_figure(table: pd.DataFrame, out_dir: Path) -> Path:
+    """The Table 2 comparison as CSV and as a PNG/SVG table."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out_dir / "table2.csv", index=False, float_format="%.4g")
+    fig, ax = plt.subplots(figsize=(10, 0.6 + 0.35 * (len(table) + 1)))
+    ax.axis("off")
+    cells = [[v if isinstance(v, str) else f"{v:.3g}" for v in row] for row in table.values]
+    tab = ax.table(cellText=cells, colLabels=list(table.columns), loc="center")
+    tab.auto_set_font_size(False)
+    tab.set_fontsize(8)
+    return save(fig, out_dir, "table2")
+
+
+def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
+    """Every Case 1 figure from the cases present in results_dir; returns name -> PNG path
+    (empty when there is no Case 1 result)."""
+    cases, out_dir = load_results(results_dir), Path(out_dir)
+    if not cases:
+        return {}
+    return {"fig3a_flux": fig3a(cases, out_dir), "fig4a_mobile_layer": fig4a(cases, out_dir),
+            "fig5a_velocity": fig5a(cases, out_dir),
+            "fig5b_velocity_normalised": fig5b(cases, out_dir),
+            "table2": table2_figure(table2_comparison(cases), out_dir)}

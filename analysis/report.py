@@ -1,0 +1,119 @@
+"""One self-contained HTML report of every result: figures (PNG embedded as base64) with
+captions and references, a pass/fail table of every results/*/metrics.json, a list of what
+fell short, software versions and wall times per run. Works with any subset of results."""
+from __future__ import annotations
+
+import base64
+import datetime
+import json
+import subprocess
+import tempfile
+from pathlib import Path
+
+import jinja2
+
+import sedflow
+from sedflow.analysis.figures import FIGURES, make_figures
+
+TEMPLATE = Path(__file__).resolve().parent.parent / "templates" / "report" / "report.html.j2"
+TIMING_KEYS = ("transport", "exchanges", "loop_wall_seconds", "total_wall_seconds",
+               "dem_compute_seconds", "fluid_compute_seconds")
+
+
+def collect_metrics(results_dir: Path) -> list[dict]:
+    """One row per metric of every results_dir/<case>/metrics.json: case, metric, value,
+    reference, tolerance, unit, pass, kind ('absolute' if the name ends in _abs, else
+    'relative'), report_only."""
+    rows = []
+    for f in sorted(Path(results_dir).glob("*/metrics.json")):
+        for name, m in json.loads(f.read_text()).items():
+            rows.append({"case": f.parent.name, "metric": name, **m,
+                         "kind": "absolute" if name.endswith("_abs") else "relative",
+                         "report_only": bool(m.get("report_only", False))})
+    return rows
+
+
+def shortfalls(rows: list[dict]) -> list[dict]:
+    """The failed metrics that count (report-only metrics are listed, never counted)."""
+    return [r for r in rows if not r["pass"] and not r["report_only"]]
+
+
+def dpkg_version(package: str) -> str | None:
+    """Installed Debian package version, or None."""
+    try:
+        out = subprocess.run(["dpkg-query", "-W", "-f=${Version}", package],
+                             capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return (out.stdout.strip() or None) if out.returncode == 0 else None
+
+
+def liggghts_log_version(log: Path) -> str | None:
+    """'LIGGGHTS-PUBLIC 3.8.0' from a log.liggghts first line
+    'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'."""
+    if not log.is_file():
+        return None
+    with log.open(errors="replace") as f:
+        for line in [f.readline() for _ in range(5)]:
+            if "Version" in line:
+                return line.split("Version", 1)[1].split(",")[0].strip(" ()\n")
+    return None
+
+
+def run_info(runs_dir: Path, case: str) -> dict:
+    """Wall times (output/timing.json) and the LIGGGHTS version of runs_dir/<case>."""
+    run = Path(runs_dir) / case
+    timing_file = run / "output" / "timing.json"
+    timing = json.loads(timing_file.read_text()) if timing_file.is_file() else {}
+    return {"case": case, "liggghts": liggghts_log_version(run / "dem" / "log.liggghts"),
+            **{k: timing.get(k) for k in TIMING_KEYS}, "has_timing": bool(timing)}
+
+
+def software_versions(runs: list[dict]) -> dict:
+    """LIGGGHTS (from the run logs, else dpkg), OpenFOAM (dpkg), sedflow."""
+    logged = sorted({r["liggghts"] for r in runs if r["liggghts"]})
+    return {"LIGGGHTS": ", ".join(logged) or dpkg_version("liggghts") or "unknown",
+            "LIGGGHTS (dpkg)": dpkg_version("liggghts") or "not installed",
+            "OpenFOAM (dpkg)": dpkg_version("openfoam") or "not installed",
+            "sedflow": sedflow.__version__}
+
+
+def embed_png(path: Path) -> str:
+    """A data: URI of a PNG file."""
+    return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode()
+
+
+def figure_entries(figures_dir: Path) -> list[dict]:
+    """Every known figure present in figures_dir as {name, caption, reference, src}."""
+    return [{"name": name, "caption": cap, "reference": ref,
+             "src": embed_png(figures_dir / f"{name}.png")}
+            for name, (cap, ref) in FIGURES.items() if (figures_dir / f"{name}.png").is_file()]
+
+
+def render(context: dict) -> str:
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATE.parent),
+                             autoescape=True, undefined=jinja2.StrictUndefined)
+    env.filters["num"] = lambda v: "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else v)
+    return env.get_template(TEMPLATE.name).render(**context)
+
+
+def make_report(results_dir: Path, out_html: Path, runs_dir: Path = "runs",
+                figures_dir: Path | None = None) -> Path:
+    """Write the report to out_html. Figures are read from figures_dir (as made by
+    `make_figures`); without one they are made from results_dir in a temporary folder."""
+    results_dir, out_html = Path(results_dir), Path(out_html)
+    rows = collect_metrics(results_dir)
+    cases = sorted({r["case"] for r in rows} | {d.name for d in results_dir.glob("case1*") if d.is_dir()})
+    runs = [run_info(Path(runs_dir), c) for c in cases]
+    with tempfile.TemporaryDirectory() as tmp:
+        fig_dir = Path(figures_dir) if figures_dir else Path(tmp)
+        if not figures_dir:
+            make_figures(results_dir, fig_dir)
+        figures = figure_entries(fig_dir)
+    context = {"generated": datetime.datetime.now().isoformat(timespec="seconds"),
+               "results_dir": str(results_dir), "metrics": rows, "failed": shortfalls(rows),
+               "n_pass": sum(r["pass"] for r in rows), "figures": figures, "runs": runs,
+               "versions": software_versions(runs)}
+    out_html.parent.mkdir(parents=True, exist_ok=True)
+    out_html.write_text(render(context))
+    return out_html
