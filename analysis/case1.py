@@ -83,12 +83,11 @@ def sediment_flux(vx: np.ndarray, dp: float, lx: float, lz: float) -> np.ndarray
 
 
 # ---------------------------------------------------------------- solid fraction
-def _volume_below(edges: np.ndarray, yc: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Volume of each sphere (centre height yc, radius r) below each height in edges:
-    V(e) = pi (r^2 u - u^3/3) |_{-r}^{u},  u = clip(e - yc, -r, r).  Shape (n, len(edges))."""
-    r = np.asarray(r, dtype=float)[:, None]
-    u = np.clip(np.asarray(edges, dtype=float)[None, :] - np.asarray(yc, dtype=float)[:, None], -r, r)
-    return math.pi * (r ** 2 * u - u ** 3 / 3 + 2 * r ** 3 / 3)
+def _volume_below(h: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Volume of a sphere of radius r below a plane at height h above its centre:
+    V = pi (r^2 u - u^3/3 + 2 r^3/3), u = clip(h, -r, r)."""
+    u = np.clip(h, -r, r)
+    return math.pi * (r * r * u - u ** 3 / 3 + 2 * r ** 3 / 3)
 
 
 def solid_fraction_profile(y: np.ndarray, r: np.ndarray, edges: np.ndarray,
@@ -96,11 +95,18 @@ def solid_fraction_profile(y: np.ndarray, r: np.ndarray, edges: np.ndarray,
     """Solid fraction of each horizontal slab [edges[k], edges[k+1]]: the exact volume of
     the spheres inside the slab over the slab volume Lx Lz dy (x, z periodic, so only the
     height matters). y: (n,) centre heights, r: (n,) radii; weights (n,) in [0, 1] select
-    grains (e.g. the moving ones)."""
-    inside = np.diff(_volume_below(edges, y, r), axis=1)
+    grains (e.g. the moving ones). Each sphere is evaluated only on the edges it spans."""
+    y, r, edges = (np.asarray(a, dtype=float) for a in (y, r, edges))
+    nb = edges.size - 1
+    lo = np.clip(np.searchsorted(edges, y - r, side="right") - 1, 0, nb)  # edge at/below bottom
+    hi = np.clip(np.searchsorted(edges, y + r), 0, nb)                     # edge at/above top
+    span = int((hi - lo).max()) if y.size else 0
+    idx = np.minimum(lo[:, None] + np.arange(span + 1), nb)               # (n, span + 1) edges
+    inside = np.diff(_volume_below(edges[idx] - y[:, None], r[:, None]), axis=1)
     if weights is not None:
         inside = inside * np.asarray(weights, dtype=float)[:, None]
-    return inside.sum(axis=0) / (lx * lz * np.diff(edges))
+    vol = np.bincount(idx[:, :-1].ravel(), weights=inside.ravel(), minlength=nb + 1)[:nb]
+    return vol / (lx * lz * np.diff(edges))
 
 
 def crossing_height(y: np.ndarray, profile: np.ndarray, level: float) -> float:

@@ -79,6 +79,9 @@ def _regression_plot(cases, regression, value, error, ylabel, label):
     paper_phi = np.array([row["phi_pois"] for row in TABLE2.values()])
     ax.plot(paper_phi, regression(paper_phi), "o", mfc="none", mec="0.5",
             label=r"paper's Table 2 $\Phi_{Pois}$")
+    for key, phi in zip(TABLE2, paper_phi):
+        ax.annotate(key, (phi, regression(phi)), textcoords="offset points", xytext=(4, -9),
+                    fontsize=6, color="0.4")
     for c in cases:
         y = value(c)
         if y <= 0:
@@ -159,7 +162,7 @@ def table2_figure(table: pd.DataFrame, out_dir: Path) -> Path:
     table.to_csv(out_dir / "table2.csv", index=False, float_format="%.4g")
     fig, ax = plt.subplots(figsize=(10, 0.6 + 0.35 * (len(table) + 1)))
     ax.axis("off")
-    cells = [[v if isinstance(v, str) else f"{v:.3g}" for v in row] for row in table.values]
+    cells = [[v if isinstance(v, str) else f"{v:.4g}" for v in row] for row in table.values]
     tab = ax.table(cellText=cells, colLabels=list(table.columns), loc="center")
     tab.auto_set_font_size(False)
     tab.set_fontsize(8)
@@ -176,3 +179,9 @@ def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
             "fig5a_velocity": fig5a(cases, out_dir),
             "fig5b_velocity_normalised": fig5b(cases, out_dir),
             "table2": table2_figure(table2_comparison(cases), out_dir)}
+
+
+if __name__ == "__main__":      # python -m sedflow.analysis.figures RESULTS_DIR OUT_DIR
+    import sys
+    for name, path in make_figures(Path(sys.argv[1]), Path(sys.argv[2])).items():
+        print(name, path)

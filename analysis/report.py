@@ -117,3 +117,8 @@ def make_report(results_dir: Path, out_html: Path, runs_dir: Path = "runs",
     out_html.parent.mkdir(parents=True, exist_ok=True)
     out_html.write_text(render(context))
     return out_html
+
+
+if __name__ == "__main__":      # python -m sedflow.analysis.report RESULTS_DIR OUT_HTML [RUNS_DIR [FIGURES_DIR]]
+    import sys
+    print(make_report(*sys.argv[1:3], *sys.argv[3:5]))

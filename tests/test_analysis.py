@@ -271,3 +271,14 @@ def test_report_with_only_settling(tmp_path):
                                "pass": True}}))
     html = make_report(tmp_path / "results", tmp_path / "r.html", runs_dir=tmp_path / "runs").read_text()
     assert "1 of 1 metrics pass" in html and "No figures" in html and "<img" not in html
+
+
+def test_solid_fraction_profile_matches_dense_evaluation():
+    rng = np.random.default_rng(1)
+    y, r = rng.uniform(-0.5, 3.5, 200), rng.uniform(0.05, 0.4, 200)
+    edges = np.sort(rng.uniform(0, 3, 40))
+    h = edges[None, :] - y[:, None]
+    u = np.clip(h, -r[:, None], r[:, None])
+    dense = np.diff(math.pi * (r[:, None] ** 2 * u - u ** 3 / 3), axis=1).sum(axis=0)
+    np.testing.assert_allclose(c1.solid_fraction_profile(y, r, edges, 1.0, 1.0) * np.diff(edges),
+                               dense, rtol=1e-12, atol=1e-15)
