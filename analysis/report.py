@@ -103,7 +103,8 @@ def make_report(results_dir: Path, out_html: Path, runs_dir: Path = "runs",
     `make_figures`); without one they are made from results_dir in a temporary folder."""
     results_dir, out_html = Path(results_dir), Path(out_html)
     rows = collect_metrics(results_dir)
-    cases = sorted({r["case"] for r in rows} | {d.name for d in results_dir.glob("case1*") if d.is_dir()})
+    cases = sorted(d.name for d in results_dir.glob("*")
+                   if any((d / f).is_file() for f in ("metrics.json", "series.h5", "timing.json")))
     runs = [run_info(Path(runs_dir), c) for c in cases]
     with tempfile.TemporaryDirectory() as tmp:
         fig_dir = Path(figures_dir) if figures_dir else Path(tmp)
