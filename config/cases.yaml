@@ -33,3 +33,38 @@ cases:
     dem: {timestep: 5.0e-6}
     coupling: {end_time: 0.03, dem_steps_per_exchange: 20, averaging: {weights: cell}}
     output: {particle_interval: 100, progress_interval: 10}
+
+  # ---- Case 1, "flat bed in motion" (paper Tables 1-2; SediFoam's BL24 input) ----
+  # Entries starting with "_" are bases, not cases. Ubar = Re nu / Ly (meanVelocityForce
+  # holds the domain average of U; the bed carries almost no flux).
+  _case1:
+    domain: {size: [0.016, 0.016, 0.008], cells: [16, 100, 4]}
+    fluid: {nu: 5.0e-6, timestep: auto, initial: poiseuille, write_interval: 0.1}
+    particles:
+      count: 9341
+      frozen_layers: 3
+      placement: {kind: bed, region: [0, 0.016, 0, 0.024, 0, 0.008]}
+    dem: {timestep: auto}
+    coupling:
+      end_time: 3.0
+      dem_steps_per_exchange: 20
+      drag: syamlal_obrien
+      model: B
+      forces: [buoyancy]
+      averaging: {weights: trilinear, smoothing: diffusion, bandwidth: [4, 2, 4], steps: 3}
+    output: {particle_interval: 200, progress_interval: 30}
+  case1a: {extends: _case1, fluid: {mean_velocity: 0.1171875}}   # Re 375, Ly 32 dp
+  case1b: {extends: _case1, fluid: {mean_velocity: 0.234375}}    # Re 750
+  case1c: {extends: _case1, fluid: {mean_velocity: 0.3515625}}   # Re 1125
+  case1d: {extends: _case1, fluid: {mean_velocity: 0.46875}}     # Re 1500
+  case1e: {extends: _case1, domain: {size: [0.016, 0.014, 0.008]}, fluid: {mean_velocity: 0.0892857}}  # Re 250, Ly 28 dp
+  case1f: {extends: _case1, domain: {size: [0.016, 0.014, 0.008]}, fluid: {mean_velocity: 0.1785714}}  # Re 500
+  case1g: {extends: _case1, domain: {size: [0.016, 0.012, 0.008]}, fluid: {mean_velocity: 0.075}}      # Re 180, Ly 24 dp
+
+  # A tiny Case 1 for CI: a few hundred grains, a few hundred exchanges, whole pipeline.
+  case1a_smoke:
+    extends: case1a
+    domain: {size: [0.004, 0.016, 0.002], cells: [4, 50, 2]}
+    particles: {count: 560, placement: {kind: bed, region: [0, 0.004, 0, 0.024, 0, 0.002]}}
+    coupling: {end_time: 0.03}
+    output: {particle_interval: 20, progress_interval: 10}

@@ -47,6 +47,7 @@ def context(cfg: CaseConfig) -> dict:
         seed=_next_prime(cfg.particles.placement.seed),
         thermo_every=max(1, cfg.coupling.dem_steps_per_exchange * 1000),
         bed_file=None,
+        box_height=cfg.domain.size[1],
     )
     return ctx
 
@@ -68,8 +69,14 @@ def render(cfg: CaseConfig, run_dir: Path) -> Path:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(env.get_template(rel.as_posix()).render(ctx))
     (run_dir / "dem").mkdir(parents=True, exist_ok=True)
-    (run_dir / "dem" / "in.liggghts").write_text(
-        _env(DEM_TEMPLATES).get_template(f"{cfg.template}.in.j2").render(ctx))
+    dem = _env(DEM_TEMPLATES).get_template(f"{cfg.template}.in.j2")
+    if cfg.particles.placement.kind == "bed":
+        # the settling box may be taller than the channel, to insert loosely
+        region = cfg.particles.placement.region
+        (run_dir / "dem" / "settle.in").write_text(
+            dem.render({**ctx, "box_height": max(cfg.domain.size[1], region[3])}))
+        ctx["bed_file"] = "bed.data"
+    (run_dir / "dem" / "in.liggghts").write_text(dem.render(ctx))
     (run_dir / "case.yaml").write_text(yaml.safe_dump(json.loads(cfg.model_dump_json()), sort_keys=False))
     (run_dir / "metadata.json").write_text(json.dumps({"case": cfg.name, **cfg.derived()}, indent=2))
     return run_dir

@@ -25,9 +25,19 @@ def _prepare(a):
 
 
 def _mesh(a):
-    from sedflow.foam import run_utility
-    run_utility(["blockMesh"], Path(a.run_dir) / "fluid", "log.blockMesh")
+    from sedflow.foam import poiseuille, run_utility, write_initial_profile
+    run = Path(a.run_dir)
+    run_utility(["blockMesh"], run / "fluid", "log.blockMesh")
+    cfg = load_case(run / "case.yaml")
+    if cfg.fluid.initial == "poiseuille":
+        hb = json.loads((run / "dem" / "bed.json").read_text())["bed_top"] if (run / "dem" / "bed.json").exists() else 0.0
+        write_initial_profile(run / "fluid", poiseuille(cfg, hb))
     print(f"meshed {a.run_dir}/fluid")
+
+
+def _settle(a):
+    from sedflow.settle import settle
+    print(json.dumps(settle(Path(a.run_dir)), indent=2))
 
 
 def _run(a):
@@ -54,7 +64,10 @@ def main(argv=None) -> int:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a config entry, e.g. --set domain.cells=[4,15,4]")
     p.set_defaults(func=_prepare)
-    p = sub.add_parser("mesh", help="build the OpenFOAM mesh (blockMesh)")
+    p = sub.add_parser("settle", help="settle the initial bed in LIGGGHTS (no fluid)")
+    p.add_argument("run_dir")
+    p.set_defaults(func=_settle)
+    p = sub.add_parser("mesh", help="build the OpenFOAM mesh (blockMesh) and the initial flow")
     p.add_argument("run_dir")
     p.set_defaults(func=_mesh)
     p = sub.add_parser("run", help="run the coupled simulation")

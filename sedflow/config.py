@@ -47,14 +47,22 @@ class Fluid(_Strict):
     turbulence: Literal["laminar", "LES"] = "laminar"
     mean_velocity: float | None = Field(None, description="bulk velocity in x held by meanVelocityForce, m/s")
     top: Literal["wall", "slip"] = "wall"
+    # poiseuille: a parabolic profile over the settled bed with the bulk velocity, so a
+    # laminar run starts near its steady state instead of spending ~hf^2/nu spinning up
+    initial: Literal["rest", "poiseuille"] = "rest"
     write_interval: float = Field(0.1, gt=0, description="simulated seconds between OpenFOAM field writes")
 
 
 class Placement(_Strict):
-    kind: Literal["single", "lattice", "random"]
+    """Where the grains start: one grain (`single`), random positions in `region`
+    (`random`), or a bed settled from random positions in `region` under gravity with
+    no fluid (`bed`, made by `sedflow settle`)."""
+    kind: Literal["single", "random", "bed"]
     position: tuple[float, float, float] | None = None   # single
     region: tuple[float, float, float, float, float, float] | None = None  # xlo xhi ylo yhi zlo zhi
     seed: int = 12345
+    settle_speed: float = Field(2e-3, gt=0, description="bed: settled when every grain is slower, m/s")
+    settle_max_steps: int = Field(400000, ge=1000)
 
     @model_validator(mode="after")
     def _check(self):
@@ -70,6 +78,7 @@ class Particles(_Strict):
     density: float = Field(gt=0, description="kg/m^3")
     count: int = Field(ge=1)
     placement: Placement
+    frozen_layers: int = Field(0, ge=0, description="bed: grains below this many diameters are frozen")
 
 
 class Contact(_Strict):
@@ -94,6 +103,11 @@ class Averaging(_Strict):
 class Coupling(_Strict):
     dem_steps_per_exchange: int = Field(ge=1)
     end_time: float = Field(gt=0, description="simulated time of the coupled run, s")
+    # A: the fluid carries -eps_f grad p and the grains get -Vp grad p (force
+    # `pressure_gradient`); B: the fluid carries -grad p and the grains feel it through
+    # the drag divided by eps_f (Gidaspow 1994; Zhou et al. 2010). B needs no explicit
+    # pressure force, which in dense beds goes unstable when lagged by an exchange.
+    model: Literal["A", "B"] = "A"
     drag: str = "schiller_naumann"
     forces: list[str] = ["pressure_gradient", "buoyancy"]
     averaging: Averaging = Averaging()
@@ -178,6 +192,9 @@ class CaseConfig(_Strict):
         if self.coupling.drag not in drag.DRAG_LAWS:
             raise ValueError(f"coupling.drag: unknown drag law '{self.coupling.drag}'; "
                              f"choose one of {sorted(drag.DRAG_LAWS)}")
+        if self.coupling.model == "B" and "pressure_gradient" in self.coupling.forces:
+            raise ValueError("coupling.forces: model B already contains the pressure gradient in "
+                             "its drag; remove 'pressure_gradient' or use coupling.model: A")
         for name in self.coupling.forces:
             if name not in forces.FORCES:
                 raise ValueError(f"coupling.forces: unknown force '{name}'; "
@@ -215,7 +232,18 @@ def load_catalogue(path: Path) -> dict[str, dict]:
     if not isinstance(cases, dict):
         raise ConfigError(f"{path}: top-level key 'cases' must map case names to settings")
     defaults = doc.get("defaults", {})
-    return {n: _merge(defaults, c or {}) for n, c in cases.items()}
+
+    def resolve(name, seen=()):
+        # `extends: other` starts a case from another one (deep merge), so a series is
+        # one base entry plus a few keys per case
+        entry = dict(cases[name] or {})
+        base = entry.pop("extends", None)
+        if base is None:
+            return _merge(defaults, entry)
+        if base not in cases or base in seen:
+            raise ConfigError(f"{path}: case '{name}': extends: no case '{base}' (or a cycle)")
+        return _merge(resolve(base, seen + (name,)), entry)
+    return {n: resolve(n) for n in cases if not n.startswith("_")}
 
 
 def _merge(base: dict, over: dict) -> dict:

@@ -31,3 +31,32 @@ def run_utility(args: list[str], case_dir: Path, log_name: str) -> None:
                              env=foam_env())
     if rc != 0:
         raise RuntimeError(f"{args[0]} failed (exit {rc}); log: {log}")
+
+
+def write_initial_profile(case_dir: Path, profile) -> None:
+    """Set 0/U to U_x = profile(y) at the cell centres (OpenFOAM's writeCellCentres gives them)."""
+    import foamlib
+    import numpy as np
+
+    case_dir = Path(case_dir)
+    run_utility(["postProcess", "-func", "writeCellCentres", "-time", "0"], case_dir, "log.writeCellCentres")
+    C = np.asarray(foamlib.FoamFieldFile(case_dir / "0" / "C").internal_field)
+    for name in ("C", "Cx", "Cy", "Cz", "V"):
+        (case_dir / "0" / name).unlink(missing_ok=True)
+    U = np.zeros_like(C)
+    U[:, 0] = profile(C[:, 1])
+    foamlib.FoamFieldFile(case_dir / "0" / "U").internal_field = U
+
+
+def poiseuille(cfg, hb: float):
+    """U_x(y) of plane Poiseuille flow between the bed top hb and the top wall, with the
+    bulk velocity meanVelocityForce holds (a domain average, so ub hf = Ubar Ly)."""
+    import numpy as np
+    ly = cfg.domain.size[1]
+    hf = ly - hb
+    ub = cfg.fluid.mean_velocity * ly / hf
+
+    def profile(y):
+        eta = np.clip((y - hb) / hf, 0.0, 1.0)
+        return 6 * ub * eta * (1 - eta)
+    return profile

@@ -148,14 +148,14 @@ def in_child(tmp_path, body: str):
             f"t = LibraryTransport(Path({str(DATA / 'single.in')!r}), wd, wd / 'log.liggghts', timeout=1.0)\n"
             "t.start()\n" + body)
     env = {**os.environ, "SEDFLOW_FAILURE_FILE": str(failure)}
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, errors="replace", timeout=120, env=env)
     return res, failure
 
 
 def test_library_error_ends_the_process_with_the_error_in_the_log(tmp_path):
     res, _ = in_child(tmp_path, "t.command('no_such_command 1 2 3')\nprint('survived')")
     assert res.returncode != 0 and "survived" not in res.stdout
-    assert "ERROR" in (tmp_path / "lib" / "log.liggghts").read_text()
+    assert "ERROR" in (tmp_path / "lib" / "log.liggghts").read_text(errors="replace")
 
 
 def test_library_timeout_reports_and_exits(tmp_path):

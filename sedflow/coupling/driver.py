@@ -6,10 +6,11 @@ Each exchange k (interval dt_x = N DEM steps = M CFD steps), as in the paper's a
      force on the fluid, from the new particle state and the last fluid field;
   3. fluid step(s): OpenFOAM advances M steps of the locally averaged equations;
   4. fluid -> particles: the new fluid velocity (and grad p, ...) at each particle;
-  5. forces: drag K (U_f - u) with the same K the fluid used implicitly, plus the
+  5. forces: drag K (U_f - u) with the same K the fluid used implicitly (LIGGGHTS
+     evaluates it with each grain's current velocity at every DEM step), plus the
      explicit forces, handed to LIGGGHTS for the next interval.
-The fluid's drag source is then exactly minus the particles' drag (checked each
-exchange and recorded in output/particles.h5).
+The momentum the fluid receives for each interval is exactly minus what the grains
+receive (recorded in output/particles.h5, momentum/*).
 """
 from __future__ import annotations
 
@@ -40,17 +41,23 @@ from sedflow.models import forces as force_models
 
 @dataclass
 class Forces:
-    drag: np.ndarray       # (n, 3) N
+    """The fluid's forces on the grains for the next interval. LIGGGHTS applies
+    K (u - v) + explicit at every DEM step with the grain's current velocity v."""
+    K: np.ndarray          # (n,) drag coefficient, kg/s
+    u: np.ndarray          # (n, 3) fluid velocity at the grains (adjoint sampling)
+    v: np.ndarray          # (n, 3) grain velocities when set
+    x: np.ndarray          # (n, 3) grain positions when set
     explicit: np.ndarray   # (n, 3) N, all non-drag fluid forces
     to_fluid: np.ndarray   # (n, 3) N, the part of `explicit` whose reaction the fluid takes
 
     @property
-    def total(self):
-        return self.drag + self.explicit
+    def drag(self):
+        return self.K[:, None] * (self.u - self.v)
 
 
 class Coupler:
-    """Computes what each solver needs from the other one (steps 2, 4, 5)."""
+    """Computes what each solver needs from the other one (steps 2, 4, 5) and keeps the
+    momentum books: what the fluid receives equals minus what the grains receive."""
 
     def __init__(self, cfg: CaseConfig, grid: Grid):
         self.cfg, self.grid = cfg, grid
@@ -61,20 +68,52 @@ class Coupler:
         bandwidth = ([b * cfg.particles.diameter for b in av.bandwidth]
                      if av.smoothing == "diffusion" else None)
         self.avg = Averaging(grid, av.weights, bandwidth, av.steps)
+        self.box = np.array(cfg.domain.size)
+        self.dt = cfg.exchange_interval
         self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
+        self.last: Forces | None = None      # forces of the interval just run
+        self._W = self._K = self._explicit = self._to_fluid = None
+        self._fluid_paired = np.zeros(3)     # fluid's momentum paired with the next interval
+        self._correction = np.zeros(3)
+        self._grains_received = np.zeros(3)
+        self._fluid_stepped = False
 
     def sample(self, W, flow: FluidState) -> force_models.FluidAtParticles:
         at = self.avg.sample(W, np.hstack([flow.U, flow.gradP, flow.vorticity, flow.DUDt]))
         eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
         return force_models.FluidAtParticles(at[:, 0:3], at[:, 3:6], at[:, 6:9], at[:, 9:12], eps_f)
 
+    def close_interval(self, p) -> np.ndarray:
+        """Settle the drag of the interval just run; returns the force on the fluid that
+        completes it.
+
+        The fluid took K (v - u) with v the grain velocity at the exchange; the grain felt
+        K (u - v(t)) at each DEM step, whose mean is K (u - dx/dt) for a displacement dx
+        over the interval (velocity Verlet: x advances by dt times the velocity the force
+        used). The difference K (dx/dt - v) goes to the fluid with the next step."""
+        last = self.last
+        if last is None:
+            self._grains_received = np.zeros(3)
+            return np.zeros_like(p.v)
+        dx = p.x - last.x
+        periodic = np.array(self.cfg.domain.periodic)
+        dx[:, periodic] -= self.box[periodic] * np.round(dx[:, periodic] / self.box[periodic])
+        v_mean = dx / self.dt
+        felt = last.K[:, None] * (last.u - v_mean) + last.to_fluid
+        self._grains_received = felt.sum(axis=0)
+        if not self._fluid_stepped:
+            return -felt    # the first forces were set before any fluid step: all of it
+        return last.K[:, None] * (v_mean - last.v)
+
     def to_mesh(self, p, flow: FluidState):
-        """Step 2. Returns the fields for the fluid and what step 5 needs."""
+        """Step 2: the fields for the fluid from the new grain state and the last flow."""
         d = 2 * p.radius
         W = self.avg.weights(p.x)
         at_p = self.sample(W, flow)
         K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
                                   self.props.rho, self.props.nu)
+        if self.cfg.coupling.model == "B":
+            K = K / at_p.eps_f      # the drag carries the pressure gradient
         explicit = np.zeros_like(p.v)
         to_fluid = np.zeros_like(p.v)
         for f in self.forces:
@@ -82,25 +121,36 @@ class Coupler:
             explicit += fi
             if f.to_fluid:
                 to_fluid += fi
+        correction = self.close_interval(p)
+        self._correction = correction.sum(axis=0)
         vp = np.pi / 6 * d ** 3
-        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, K[:, None] * p.v, to_fluid]))
+        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, K[:, None] * p.v,
+                                                 to_fluid - correction]))
         eps_s, Ksl = c[:, 0], c[:, 4]
         # Us is volume-weighted (continuity needs eps_s Us); the drag source needs
         # sum(K v), so the difference goes into Fexp, with minus the explicit forces.
         Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
         Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
         self.eps_s = eps_s
-        return CouplingFields(eps_s, Us, Ksl, Fexp), (W, K, explicit, to_fluid)
+        self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
+        return CouplingFields(eps_s, Us, Ksl, Fexp)
 
-    def particle_forces(self, p, flow: FluidState, pending) -> Forces:
-        """Step 5: drag with the new fluid velocity, sampled by the adjoint of the deposit."""
-        W, K, explicit, to_fluid = pending
-        return Forces(K[:, None] * (self.avg.sample(W, flow.U) - p.v), explicit, to_fluid)
+    def particle_forces(self, p, flow: FluidState) -> Forces:
+        """Steps 4-5: drag toward the new fluid velocity, sampled by the adjoint of the
+        deposit, with the K the fluid used implicitly."""
+        self.last = Forces(self._K, self.avg.sample(self._W, flow.U), p.v, p.x,
+                           self._explicit, self._to_fluid)
+        return self.last
 
-    def momentum_to_fluid(self, fields, flow: FluidState) -> np.ndarray:
-        """Force (N) the fluid received through its coupling source this exchange."""
+    def momentum_balance(self, fields, flow: FluidState) -> tuple[np.ndarray, np.ndarray]:
+        """(fluid, grains): the coupling force (N) each received for the interval just
+        run, from the grains' displacement and the fluid's source; they sum to zero."""
         src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp
-        return (src * self.grid.volume[:, None]).sum(axis=0)
+        received = (src * self.grid.volume[:, None]).sum(axis=0)
+        fluid = self._fluid_paired + self._correction
+        self._fluid_paired = received - self._correction
+        self._fluid_stepped = True
+        return fluid, self._grains_received
 
 
 class Progress:
@@ -179,19 +229,20 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
         coupler = Coupler(cfg, grid)
         frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval, grid))
         p = dem.state()
-        _, pending = coupler.to_mesh(p, flow)      # forces for the first interval
-        forces = coupler.particle_forces(p, flow, pending)
-        rec.write(0, p, forces, np.zeros(3))
+        coupler.to_mesh(p, flow)                    # forces for the first interval
+        forces = coupler.particle_forces(p, flow)
+        rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
         frec.write(0, p.time, coupler.eps_s, flow)
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
         for k in range(1, n_x + 1):
-            dem.set_forces(p.ids, forces.total)
+            dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
             dem.advance(N)                                      # 1
             p = dem.state()
-            fields, pending = coupler.to_mesh(p, flow)          # 2
+            fields = coupler.to_mesh(p, flow)                   # 2
             flow = fluid.step(k, fields)                        # 3
-            forces = coupler.particle_forces(p, flow, pending)  # 4, 5
-            rec.write(k, p, forces, coupler.momentum_to_fluid(fields, flow))
+            balance = coupler.momentum_balance(fields, flow)
+            forces = coupler.particle_forces(p, flow)           # 4, 5
+            rec.write(k, p, forces, balance)
             frec.write(k, p.time, coupler.eps_s, flow)
             progress.update(p.time, k, n_x)
         progress.update(p.time, n_x, n_x, force=True)

@@ -50,13 +50,12 @@ class Recorder:
         ds.resize(ds.shape[0] + rows.shape[0], axis=0)
         ds[-rows.shape[0]:] = rows
 
-    def write(self, k: int, p, forces, to_fluid: np.ndarray) -> None:
+    def write(self, k: int, p, forces, balance) -> None:
         if "ids" not in self.h5:
             self.h5["ids"] = p.ids
             self.h5["type"] = p.type
             self.h5["radius"] = p.radius
-        # the particles' share of the coupling force: drag plus what the fluid reacts to
-        self._momentum.append((to_fluid, (forces.drag + forces.to_fluid).sum(axis=0)))
+        self._momentum.append(balance)    # (fluid, grains) coupling force of the interval
         if k % self.interval == 0:
             self._flush()
             self._append("exchange", [k])

@@ -12,6 +12,13 @@
 
 const volScalarField nuEff(turbulence->nuEff());
 
+// factor on grad p: eps_f in model A, 1 in model B (see createFields.H)
+volScalarField pCoeff("pCoeff", voidfraction);
+if (pressureForm == "B")
+{
+    pCoeff = dimensionedScalar("one", dimless, 1.0);
+}
+
 tmp<fvVectorMatrix> tUEqn
 (
     fvm::ddt(voidfraction, U)
@@ -41,7 +48,7 @@ fvOptions.constrain(UEqn);
 
 if (pimple.momentumPredictor())
 {
-    solve(UEqn == -voidfraction*fvc::grad(p));
+    solve(UEqn == -pCoeff*fvc::grad(p));
 
     fvOptions.correct(U);
 }

@@ -37,6 +37,17 @@ const fileName exchangeDir
 const scalar epsSMax =
     couplingProperties.lookupOrDefault<scalar>("epsSMax", 0.95);
 
+// Where the pressure gradient acts (Gidaspow's models; Zhou et al. 2010):
+//   A: -eps_f grad p on the fluid, -Vp grad p applied to the grains by the coupler;
+//   B: -grad p on the fluid only, the grains feel it through a drag divided by eps_f.
+const word pressureForm =
+    couplingProperties.lookupOrDefault<word>("pressureForm", "A");
+if (pressureForm != "A" && pressureForm != "B")
+{
+    FatalIOErrorInFunction(couplingProperties)
+        << "pressureForm must be A or B, got " << pressureForm << exit(FatalIOError);
+}
+
 // Patch types of the coupling fields: constraint patches (cyclic, empty,
 // processor, ...) keep their own type; physical patches get zero gradient,
 // except Us which is zero on them (no solid flux through walls, otherwise the

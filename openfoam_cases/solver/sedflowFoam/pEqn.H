@@ -8,11 +8,11 @@ surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA));
 if (ddtCorr)
 {
     // Rhie-Chow-type time-derivative correction based on the volumetric flux
-    phiHbyA += fvc::interpolate(voidfraction*rAU)*fvc::ddtCorr(U, phiU);
+    phiHbyA += fvc::interpolate(pCoeff*rAU)*fvc::ddtCorr(U, phiU);
 }
 
 const surfaceScalarField voidfractionf(fvc::interpolate(voidfraction));
-const surfaceScalarField rAUf("rAUf", fvc::interpolate(voidfraction*rAU));
+const surfaceScalarField rAUf("rAUf", fvc::interpolate(pCoeff*rAU));
 
 if (pimple.nCorrPISO() <= 1)
 {
@@ -53,7 +53,7 @@ while (pimple.correctNonOrthogonal())
 
 p.relax();
 
-U = HbyA - rAU*voidfraction*fvc::grad(p);
+U = HbyA - rAU*pCoeff*fvc::grad(p);
 U.correctBoundaryConditions();
 fvOptions.correct(U);
 

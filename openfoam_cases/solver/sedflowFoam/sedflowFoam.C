@@ -121,6 +121,7 @@ int main(int argc, char *argv[])
     io.sendLine("ready " + timeStr());
 
     const bool ddtCorr = pimple.dict().lookupOrDefault<bool>("ddtCorr", true);
+    bool firstExchange = true;
     bool running = true;   // false once endTime is passed (keep answering)
     double computeSeconds = 0;
 
@@ -162,6 +163,21 @@ int main(int argc, char *argv[])
         // Set before the sub-steps: eps_f is held constant over the
         // interval, so the eps_f time derivative does not enter.
         readToFluid();
+
+        if (firstExchange)
+        {
+            // The solver starts with eps_f = 1 (also after a restart): take the
+            // first particle field as eps_f's history too, and rebuild the
+            // eps_f-weighted flux from it, or d(eps_f)/dt would be a jump
+            // (1 -> 0.4 inside a bed) in the first step.
+            voidfraction.oldTime() = voidfraction;
+            voidfraction.oldTime().oldTime() = voidfraction;
+            phi = fvc::flux(voidfraction*U);
+            phi.oldTime() = phi;
+            phi.oldTime().oldTime() = phi;
+            phiU = phi/fvc::interpolate(voidfraction);
+            firstExchange = false;
+        }
 
         for (label sub = 0; sub < nSubSteps; ++sub)
         {

@@ -39,6 +39,12 @@ import numpy as np
 ADDFORCE_CMD = "fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz"
 
 
+def force_variables(a: str, k: str) -> list[str]:
+    """Atom-style variables F = a - k v evaluated at every DEM step; `a` and `k` name the
+    per-atom values as the transport holds them (`a` formats with i = 1..3, c = x|y|z)."""
+    return [f"variable sedflow_f{c} atom {a.format(i=i, c=c)}-{k}*v{c}" for i, c in enumerate("xyz", 1)]
+
+
 class DEMError(RuntimeError):
     """LIGGGHTS failed: died, reported ERROR, produced NaN, or timed out."""
 
@@ -88,9 +94,11 @@ class DEMTransport(ABC):
     def state(self) -> ParticleState: ...
 
     @abstractmethod
-    def set_forces(self, ids: np.ndarray, forces: np.ndarray) -> None:
-        """External force (N) per particle, held constant over the following
-        advances until set again. Particles not listed get zero force."""
+    def set_forces(self, ids: np.ndarray, forces: np.ndarray, drag: np.ndarray | None = None) -> None:
+        """External force per particle, F = forces - drag * v (N), with v the particle's
+        velocity at every DEM step: `drag` (kg/s) makes the fluid drag act on the
+        current velocity, which keeps a stiff drag (relaxation time shorter than an
+        exchange) stable. Held until set again; particles not listed get zero force."""
 
     @abstractmethod
     def advance(self, nsteps: int) -> None: ...
@@ -118,14 +126,16 @@ class DEMTransport(ABC):
             raise ValueError(f"nsteps must be >= 0, got {nsteps}")
         return f"run {int(nsteps)} {'' if self.setup_each_advance else 'pre no '}post no"
 
-    def check_forces(self, ids, forces) -> tuple[np.ndarray, np.ndarray]:
+    def check_forces(self, ids, forces, drag=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """ids, forces and drag as (n,), (n, 3), (n,) arrays: drag 0 where not given."""
         ids = np.asarray(ids, dtype=np.int64).reshape(-1)
         forces = np.asarray(forces, dtype=np.float64).reshape(-1, 3)
-        if len(ids) != len(forces):
-            raise ValueError(f"{len(ids)} ids but {len(forces)} force rows")
-        if not np.all(np.isfinite(forces)):
+        drag = np.zeros(len(ids)) if drag is None else np.asarray(drag, dtype=np.float64).reshape(-1)
+        if len(ids) != len(forces) or len(ids) != len(drag):
+            raise ValueError(f"{len(ids)} ids but {len(forces)} force rows and {len(drag)} drag values")
+        if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(drag))):
             raise ValueError("non-finite external forces")
-        return ids, forces
+        return ids, forces, drag
 
     def check_state(self, st: ParticleState) -> ParticleState:
         if not (np.all(np.isfinite(st.x)) and np.all(np.isfinite(st.v))):

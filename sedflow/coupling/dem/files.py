@@ -36,12 +36,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import ADDFORCE_CMD, DEMTransport, ParticleState, sorted_state
+from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
 from .dump import read_binary_dump
 
 DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius"
 F_SETPIPE_SZ = 1031  # Linux fcntl: enlarge the FIFO buffer (fewer wake-ups)
-_COMPONENTS = ("sedflow_fx", "sedflow_fy", "sedflow_fz")
+# atomfile variables read from FIFOs: the force a (3 components) and the drag k
+_COMPONENTS = ("sedflow_ax", "sedflow_ay", "sedflow_az", "sedflow_k")
 
 
 class FilesTransport(DEMTransport):
@@ -103,6 +104,7 @@ class FilesTransport(DEMTransport):
         self._count_loop_time = True
         cmds = [f"variable {v} atomfile {self.workdir / (v + '.fifo')}" for v in _COMPONENTS]
         cmds += [
+            *force_variables("v_sedflow_a{c}", "v_sedflow_k"),
             ADDFORCE_CMD,
             # output only from here on: these do not change the physics
             "variable sedflow_step equal step",
@@ -199,8 +201,9 @@ class FilesTransport(DEMTransport):
                           d[:, 8:11], d[:, 11], self.step, self.dt)
         return self.check_state(st)
 
-    def set_forces(self, ids, forces) -> None:
-        ids, forces = self.check_forces(ids, forces)
+    def set_forces(self, ids, forces, drag=None) -> None:
+        ids, forces, drag = self.check_forces(ids, forces, drag)
+        values = np.column_stack([forces, drag])
         # "id " prefixes are reused while the particle set does not change
         if self._id_prefix is None or not np.array_equal(self._id_prefix[0], ids):
             self._id_prefix = (ids.copy(), [f"{i} " for i in ids.tolist()])
@@ -209,7 +212,7 @@ class FilesTransport(DEMTransport):
         # float.hex: exact, and ~2x faster to format than repr (shortest decimal);
         # LIGGGHTS parses values with atof(), which reads C99 hex floats exactly.
         self._pending_forces = {
-            self._fifos[var]: (head + "\n".join(map(operator.add, pre, map(float.hex, forces[:, k].tolist())))
+            self._fifos[var]: (head + "\n".join(map(operator.add, pre, map(float.hex, values[:, k].tolist())))
                                + "\n").encode()
             for k, var in enumerate(_COMPONENTS)
         }

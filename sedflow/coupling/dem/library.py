@@ -27,7 +27,7 @@ import numpy as np
 
 from sedflow.coupling.failure import Watchdog
 
-from .base import ADDFORCE_CMD, DEMTransport, ParticleState, sorted_state
+from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
 
 _LIB = None
 c_dp = ctypes.POINTER(ctypes.c_double)
@@ -107,9 +107,8 @@ class LibraryTransport(DEMTransport):
                    str(self.input_script).encode())
         for c in (
             "fix sedflow_f all property/atom sedflow_f vector yes no no 0. 0. 0.",
-            "variable sedflow_fx atom f_sedflow_f[1]",
-            "variable sedflow_fy atom f_sedflow_f[2]",
-            "variable sedflow_fz atom f_sedflow_f[3]",
+            "fix sedflow_k all property/atom sedflow_k scalar yes no no 0.",
+            *force_variables("f_sedflow_f[{i}]", "f_sedflow_k"),
             ADDFORCE_CMD,
             "run 0",
         ):
@@ -156,8 +155,8 @@ class LibraryTransport(DEMTransport):
         dt = ctypes.cast(self._lib.lammps_extract_global(self._h, b"dt"), c_dp)[0]
         return self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt))  # copies
 
-    def set_forces(self, ids, forces) -> None:
-        ids, forces = self.check_forces(ids, forces)
+    def set_forces(self, ids, forces, drag=None) -> None:
+        ids, forces, drag = self.check_forces(ids, forces, drag)
         self._require()
         n = self._nlocal()
         if n == 0:
@@ -178,6 +177,12 @@ class LibraryTransport(DEMTransport):
         f = self._as_array(p, n, 3)
         f[:] = 0.0  # unlisted particles get zero, like the files transport
         f[idx] = forces
+        pk = self._lib.lammps_extract_fix(self._h, b"sedflow_k", 1, 1, 0, 0)  # per-atom vector
+        if not pk:
+            raise self.error("lammps_extract_fix('sedflow_k') returned NULL")
+        k = self._as_array(pk, n, 0)
+        k[:] = 0.0
+        k[idx] = drag
 
     def advance(self, nsteps: int) -> None:
         self._cmd(self.advance_command(nsteps))
