@@ -3,7 +3,13 @@
 # A run folder runs/<case>/ is rendered from config/cases.yaml; `config["set"]` entries
 # (e.g. from a profile) override catalogue keys for every case of a scale.
 
+import os
+import sys
+
 configfile: "workflow/config.yaml"
+
+# the `sedflow` command of the environment Snakemake runs in, whatever PATH says
+os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/couple.smk"
@@ -11,6 +17,21 @@ include: "workflow/rules/validate.smk"
 
 
 rule validate_all:
+    # every validation, and the HTML report comparing each result with its reference
     input:
         "results/settling/metrics.json",
         "results/cloud/metrics.json",
+        "results/report.html",
+
+
+rule validate_case1:
+    # the Case 1 series (flat bed in motion): metrics, figures, report
+    input:
+        expand("results/{case}/metrics.json", case=config["case1_series"]),
+        "results/case1_report.html",
+
+
+rule validate_smoke:
+    # a tiny Case 1 through the whole pipeline (the test suite runs it)
+    input:
+        "results/smoke_report.html",

@@ -46,6 +46,23 @@ def _run(a):
     print(json.dumps(timing, indent=2))
 
 
+def _case1(a):
+    from sedflow.analysis.case1 import write_case1
+    write_case1(Path(a.run_dir), Path(a.out_dir), Path(a.run_dir).name)
+    print((Path(a.out_dir) / "metrics.json").read_text())
+
+
+def _report(a):
+    from sedflow.analysis.figures import make_figures
+    from sedflow.analysis.report import make_report
+    figures = Path(a.figures) if a.figures else None
+    if figures:
+        figures.mkdir(parents=True, exist_ok=True)
+        make_figures(Path(a.results), figures)
+    make_report(Path(a.results), Path(a.out), Path(a.runs), figures)
+    print(f"wrote {a.out}")
+
+
 def _metrics(a):
     from sedflow.analysis import cloud, settling
     m = {"settling": settling.settling_metrics, "cloud": cloud.cloud_metrics}[a.kind](Path(a.run_dir))
@@ -80,6 +97,16 @@ def main(argv=None) -> int:
         p.add_argument("run_dir")
         p.add_argument("out")
         p.set_defaults(func=_metrics, kind=kind)
+    p = sub.add_parser("case1-metrics", help="Case 1 analyses: metrics.json and series.h5")
+    p.add_argument("run_dir")
+    p.add_argument("out_dir")
+    p.set_defaults(func=_case1)
+    p = sub.add_parser("report", help="figures and the self-contained HTML report")
+    p.add_argument("results")
+    p.add_argument("out")
+    p.add_argument("--runs", default="runs")
+    p.add_argument("--figures", help="folder for the figures (PNG + SVG)")
+    p.set_defaults(func=_report)
     a = ap.parse_args(argv)
     try:
         a.func(a)

@@ -1,7 +1,20 @@
 # Workflow settings; profiles override them (workflow/profiles/*/config.yaml).
 catalogue: config/cases.yaml
 scale: laptop          # laptop | paper
+case1_series: [case1a, case1b, case1c, case1d, case1e, case1f, case1g]
+# reports: results/<name>.html from the results of these cases
+reports:
+  report: [settling, cloud, case1a, case1b, case1c, case1d, case1e, case1f, case1g]
+  case1_report: [case1a, case1b, case1c, case1d, case1e, case1f, case1g]
+  smoke_report: [case1a_smoke]
 # per-scale overrides of catalogue keys: {scale: {case: {"dotted.key": value}}}
 overrides:
-  laptop: {}
   paper: {}
+  laptop:
+    case1a: {"coupling.end_time": 0.4}
+    case1b: {"coupling.end_time": 0.4}
+    case1c: {"coupling.end_time": 0.4}
+    case1d: {"coupling.end_time": 0.4}
+    case1e: {"coupling.end_time": 0.4}
+    case1f: {"coupling.end_time": 0.4}
+    case1g: {"coupling.end_time": 0.4}

@@ -1,8 +1,30 @@
 import json
 import shlex
 
+import yaml
+
+with open(config["catalogue"]) as _fh:
+    _CATALOGUE = yaml.safe_load(_fh)["cases"]
+
 
 def overrides(case):
     """`--set key=value` arguments for a case at the configured scale."""
     sets = config.get("overrides", {}).get(config["scale"], {}).get(case, {})
     return " ".join(f"--set {shlex.quote(f'{k}={json.dumps(v)}')}" for k, v in sets.items())
+
+
+def _placement(case):
+    entry = _CATALOGUE.get(case, {})
+    while "particles" not in entry or "placement" not in entry["particles"]:
+        if "extends" not in entry:
+            return None
+        entry = _CATALOGUE[entry["extends"]]
+    return entry["particles"]["placement"]["kind"]
+
+
+def bed_input(wc):
+    """The mesh step needs the settled bed for bed cases (its top sets the initial flow)."""
+    files = [f"runs/{wc.case}/case.yaml"]
+    if _placement(wc.case) == "bed":
+        files.append(f"runs/{wc.case}/dem/bed.data")
+    return files

@@ -1,4 +1,5 @@
-# Run folder -> mesh -> coupled run. Each rule's log is beside its outputs.
+# Run folder -> settled bed -> mesh and initial flow -> coupled run.
+# Logs: runs/<case>/{settle,couple}.log beside the solvers' own logs.
 
 rule prepare:
     input:
@@ -12,9 +13,21 @@ rule prepare:
         "--catalogue {input} {params.sets}"
 
 
-rule mesh:
+rule settle:
+    # the initial bed: LIGGGHTS alone, random positions, gravity, collisions, no fluid
     input:
         "runs/{case}/case.yaml",
+    output:
+        "runs/{case}/dem/bed.data",
+    log:
+        "runs/{case}/settle.log",
+    shell:
+        "sedflow settle runs/{wildcards.case} > {log} 2>&1"
+
+
+rule mesh:
+    input:
+        bed_input,
     output:
         "runs/{case}/fluid/constant/polyMesh/boundary",
     shell:
@@ -26,6 +39,7 @@ rule couple:
         "runs/{case}/fluid/constant/polyMesh/boundary",
     output:
         "runs/{case}/output/particles.h5",
+        "runs/{case}/output/fluid.h5",
         "runs/{case}/output/timing.json",
     log:
         "runs/{case}/couple.log",

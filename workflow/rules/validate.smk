@@ -1,4 +1,9 @@
-# Validation metrics: each results/<case>/metrics.json has the sedflow metric shape.
+# Validation: each results/<case>/metrics.json has the sedflow metric shape
+# {"<metric>": {"value", "reference", "tolerance", "unit", "pass"}}.
+
+wildcard_constraints:
+    case1=r"case1[a-g][A-Za-z0-9_]*",
+
 
 rule settling_metrics:
     input:
@@ -16,6 +21,35 @@ rule cloud_metrics:
         "results/cloud/metrics.json",
     shell:
         "sedflow cloud-metrics runs/cloud {output}"
+
+
+rule case1_metrics:
+    input:
+        "runs/{case1}/output/particles.h5",
+        "runs/{case1}/output/fluid.h5",
+    output:
+        "results/{case1}/metrics.json",
+        "results/{case1}/series.h5",
+    shell:
+        "sedflow case1-metrics runs/{wildcards.case1} results/{wildcards.case1}"
+
+
+def report_inputs(wc):
+    cases = config["reports"][wc.name]
+    return [f"results/{c}/metrics.json" for c in cases] + [f"runs/{c}/output/timing.json" for c in cases]
+
+
+rule report:
+    # figures (PNG + SVG) and the self-contained HTML report of every result present
+    input:
+        report_inputs,
+    output:
+        html=report("results/{name}.html", category="Report"),
+        figures=directory("results/{name}_figures"),
+    wildcard_constraints:
+        name=r"[a-z0-9_]*report",
+    shell:
+        "sedflow report results {output.html} --figures {output.figures}"
 
 
 rule bench_overhead:
