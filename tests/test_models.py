@@ -26,7 +26,7 @@ def test_schiller_naumann_hand_values(re, k_hand):
 
 @pytest.mark.parametrize("re, eps, k_hand", [
     (1.0, 1.0, 5.78931e-6),    # Vr = 1, Cd = (0.63 + 4.8)^2 = 29.4849
-    (10.0, 0.6, 4.35625e-5),   # A = 0.12066, B = 0.41604, Vr = 0.314465, Cd = 2.193936
+    (10.0, 0.6, 2.61375e-5),   # A = 0.12066, B = 0.41604, Vr = 0.314465, Cd = 2.193936; x eps_f
 ])
 def test_syamlal_obrien_hand_values(re, eps, k_hand):
     k = drag.make("syamlal_obrien").coefficient(np.array([slip(re)]), D, np.array([eps]), RHO, NU)

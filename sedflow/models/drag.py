@@ -2,9 +2,11 @@
 
 Convention (one for all laws, so they can be swapped):
     f_drag,i = K_i (U_f(x_i) - u_i),   K_i in kg/s,
-the force of the fluid on particle i *excluding* the pressure-gradient (buoyancy)
-force, which sedflow applies separately as -V_p grad(p) ("model A" of Gidaspow/Zhou et
-al. 2010: the fluid momentum equation carries eps_f grad(p)). Every law below returns
+the "model A" drag (Gidaspow 1994; Zhou et al. 2010): the force of the fluid on particle
+i *excluding* the pressure-gradient force -V_p grad(p), which is applied apart while the
+fluid momentum equation carries eps_f grad(p). With an exchange coefficient beta per
+unit volume (MFIX's F_gs), K_A = V_p beta / eps_s. The coupler turns it into the model B
+drag K_B = K_A / eps_f when `coupling.model: B` (pressure gradient inside the drag). Every law below returns
 K per particle from the slip speed |U_f - u|, the particle diameter d, the fluid
 fraction eps_f at the particle and the fluid's rho and nu. Re = |U_f - u| d / nu (no
 eps_f inside) unless a law says otherwise.
@@ -13,10 +15,12 @@ Sources:
 - Schiller & Naumann (1933): Cd Re = 24 (1 + 0.15 Re^0.687), Cd = 0.44 for Re > 1000;
   single particle, no eps_f dependence.
 - Syamlal & O'Brien (1993), as in the MFIX theory guide (DOE/METC-94/1004) and SediFoam:
-  beta = 3/4 Cd eps_s eps_f rho |ur| / (Vr^2 d), Cd = (0.63 + 4.8 sqrt(Vr/Re))^2, and
-  paper Eq. 3 f = Vp/(eps_f eps_s) beta ur, so K = Vp * 3/4 Cd rho |ur| / (Vr^2 d):
-  eps_s cancels, which keeps K finite for an isolated particle. Vr -> 1 as eps_f -> 1
-  (Dallavalle's single-particle Cd); as Re -> 0, K -> 3 pi mu d * 0.96 (4.8^2/24).
+  beta = 3/4 Cd eps_s eps_f rho |ur| / (Vr^2 d), Cd = (0.63 + 4.8 sqrt(Vr/Re))^2, so
+  K_A = Vp beta / eps_s = Vp * 3/4 Cd eps_f rho |ur| / (Vr^2 d) (eps_s cancels: finite for
+  an isolated particle). The paper's Eq. 3, f = Vp/(eps_f eps_s) beta ur, is K_A / eps_f,
+  i.e. the model B drag, which goes with its Eq. 2b (-grad p on the fluid); SediFoam
+  multiplies Eq. 3 by eps_f again and applies -Vp grad p: model A. Vr -> 1 as
+  eps_f -> 1 (Dallavalle's single-particle Cd); as Re -> 0, K -> 3 pi mu d * 0.96.
 """
 from __future__ import annotations
 
@@ -73,4 +77,4 @@ class SyamlalOBrien(DragLaw):
         cd = (0.63 + 4.8 * np.sqrt(vr / re)) ** 2
         vp = math.pi / 6 * d ** 3
         # 3/4 Cd rho |ur| / (Vr^2 d) * Vp, written with Re to stay finite at zero slip
-        return vp * 0.75 * cd * rho * (re * nu / d) / (vr ** 2 * d)
+        return vp * 0.75 * cd * e * rho * (re * nu / d) / (vr ** 2 * d)
