@@ -195,6 +195,10 @@ class CaseConfig(_Strict):
         if self.coupling.model == "B" and "pressure_gradient" in self.coupling.forces:
             raise ValueError("coupling.forces: model B already contains the pressure gradient in "
                              "its drag; remove 'pressure_gradient' or use coupling.model: A")
+        if "added_mass" in self.coupling.forces and \
+                forces.AddedMass.CADD * self.fluid.rho >= self.particles.density:
+            raise ValueError("coupling.forces: added_mass is explicit and unstable when "
+                             "0.5 rho_f >= rho_p (light particles); remove it for this case")
         for name in self.coupling.forces:
             if name not in forces.FORCES:
                 raise ValueError(f"coupling.forces: unknown force '{name}'; "

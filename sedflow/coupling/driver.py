@@ -78,10 +78,12 @@ class Coupler:
         self._grains_received = np.zeros(3)
         self._fluid_stepped = False
 
-    def sample(self, W, flow: FluidState) -> force_models.FluidAtParticles:
+    def sample(self, W, flow: FluidState, p) -> force_models.FluidAtParticles:
         at = self.avg.sample(W, np.hstack([flow.U, flow.gradP, flow.vorticity, flow.DUDt]))
         eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
-        return force_models.FluidAtParticles(at[:, 0:3], at[:, 3:6], at[:, 6:9], at[:, 9:12], eps_f)
+        dvdt = None if self.last is None else (p.v - self.last.v) / self.dt
+        return force_models.FluidAtParticles(at[:, 0:3], at[:, 3:6], at[:, 6:9], at[:, 9:12],
+                                             eps_f, dvdt)
 
     def close_interval(self, p) -> np.ndarray:
         """Settle the drag of the interval just run; returns the force on the fluid that
@@ -109,7 +111,7 @@ class Coupler:
         """Step 2: the fields for the fluid from the new grain state and the last flow."""
         d = 2 * p.radius
         W = self.avg.weights(p.x)
-        at_p = self.sample(W, flow)
+        at_p = self.sample(W, flow, p)
         K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
                                   self.props.rho, self.props.nu)
         if self.cfg.coupling.model == "B":

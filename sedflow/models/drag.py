@@ -78,3 +78,36 @@ class SyamlalOBrien(DragLaw):
         vp = math.pi / 6 * d ** 3
         # 3/4 Cd rho |ur| / (Vr^2 d) * Vp, written with Re to stay finite at zero slip
         return vp * 0.75 * cd * e * rho * (re * nu / d) / (vr ** 2 * d)
+
+
+@register("di_felice")
+class DiFelice(DragLaw):
+    """Di Felice (1994) as in CFDEMcoupling's DiFeliceDrag: Re = d eps_f |ur| / nu,
+    Cd = (0.63 + 4.8/sqrt(Re))^2, chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2),
+    F = 1/8 Cd rho pi d^2 eps_f^(2 - chi) |ur| ur."""
+
+    def coefficient(self, slip, d, eps_f, rho, nu):
+        e = np.asarray(eps_f, float)
+        re = _reynolds(e * slip, d, nu)
+        cd = (0.63 + 4.8 / np.sqrt(re)) ** 2
+        chi = 3.7 - 0.65 * np.exp(-0.5 * (1.5 - np.log10(re)) ** 2)
+        return 0.125 * cd * rho * math.pi * d ** 2 * e ** (2 - chi) * (re * nu / (e * d))
+
+
+@register("gidaspow")
+class Gidaspow(DragLaw):
+    """Gidaspow (1994), MFIX form: Ergun below eps_f = 0.8,
+    beta = 150 eps_s^2 mu / (eps_f d^2) + 1.75 eps_s rho |ur| / d; Wen & Yu above,
+    beta = 3/4 Cd eps_s eps_f rho |ur| eps_f^-2.65 / d with the Schiller-Naumann Cd at
+    Re = eps_f |ur| d / nu. K_A = Vp beta / eps_s."""
+
+    def coefficient(self, slip, d, eps_f, rho, nu):
+        e = np.asarray(eps_f, float)
+        slip = np.asarray(slip, float)
+        vp = math.pi / 6 * d ** 3
+        ergun = vp * (150 * (1 - e) * rho * nu / (e * d ** 2) + 1.75 * rho * slip / d)
+        re = _reynolds(e * slip, d, nu)
+        cd_re = np.where(re < 1000, 24 * (1 + 0.15 * re ** 0.687), 0.44 * re)
+        # 3/4 Cd eps_f^-1.65 rho |ur| / d * Vp, with Cd |ur| = (Cd Re) nu / (eps_f d)
+        wen_yu = vp * 0.75 * cd_re * nu / (e * d) * e ** -1.65 * rho / d
+        return np.where(e < 0.8, ergun, wen_yu)

@@ -32,6 +32,7 @@ class FluidAtParticles:
     vorticity: np.ndarray  # (n, 3) 1/s
     DUDt: np.ndarray       # (n, 3) m/s^2
     eps_f: np.ndarray      # (n,)
+    dvdt: np.ndarray | None = None   # (n, 3) the grains' own mean acceleration, last interval
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,36 @@ class PressureGradient(Force):
 
     def __call__(self, d, v, fluid, props):
         return -volume(d)[:, None] * fluid.gradP
+
+
+@register("lift")
+class SaffmanLift(Force):
+    """Saffman lift (paper Eq. 4, Cl = 1.6) in the dimensionally consistent form SediFoam
+    implements: f = Cl rho_f sqrt(nu) d^2 (ur x omega) / sqrt(|omega|), ur = U_f - u,
+    omega = curl U_f. (The printed Eq. 4 lacks the 1/sqrt|omega|: its units are not N.)
+    A grain slower than a shear flow that grows upward is lifted."""
+    CL = 1.6
+
+    def __call__(self, d, v, fluid, props):
+        w = fluid.vorticity
+        mag = np.linalg.norm(w, axis=1)
+        scale = np.where(mag > 0, 1.0 / np.sqrt(np.where(mag > 0, mag, 1.0)), 0.0)
+        coef = self.CL * props.rho * math.sqrt(props.nu) * np.asarray(d) ** 2 * scale
+        return coef[:, None] * np.cross(fluid.U - v, w)
+
+
+@register("added_mass")
+class AddedMass(Force):
+    """Added mass (paper Eq. 5, Cadd = 0.5), sign as physics requires:
+    f = Cadd rho_f Vp (DU_f/Dt - du/dt). du/dt is the grain's mean acceleration over the
+    last interval, so the force is explicit; the lag is stable while Cadd rho_f / rho_p < 1
+    (the fixed point a = (F + c DU/Dt - c a)/m converges for c/m < 1), which the case
+    config checks; for sediment (rho_p/rho_f = 2.5) the factor is 0.2."""
+    CADD = 0.5
+
+    def __call__(self, d, v, fluid, props):
+        dvdt = np.zeros_like(v) if fluid.dvdt is None else fluid.dvdt
+        return self.CADD * props.rho * volume(d)[:, None] * (fluid.DUDt - dvdt)
 
 
 def make(names: list[str]) -> list[Force]:
