@@ -21,6 +21,7 @@ rule validate_all:
     input:
         "results/settling/metrics.json",
         "results/cloud/metrics.json",
+        "results/packed_bed/metrics.json",
         "results/report.html",
 
 

@@ -68,3 +68,15 @@ cases:
     particles: {count: 560, placement: {kind: bed, region: [0, 0.004, 0, 0.024, 0, 0.002]}}
     coupling: {end_time: 0.03}
     output: {particle_interval: 20, progress_interval: 10}
+
+  # Flow through a fixed bed (frozen simple cubic lattice, eps_s = 0.393) at Re_p ~ 0.1:
+  # the driving pressure gradient must be the drag law's (here Ergun) over the bed.
+  packed_bed:
+    domain: {size: [0.0044, 0.0044, 0.0044], cells: [8, 8, 8]}
+    fluid: {mean_velocity: 2.0e-4, top: slip, bottom: slip, write_interval: 0.05}
+    particles:
+      count: 512
+      frozen_layers: 100
+      placement: {kind: lattice, region: [0, 0.0044, 0, 0.0044, 0, 0.0044], spacing: 0.00055}
+    coupling: {end_time: 0.05, drag: gidaspow, averaging: {weights: cell}}
+    output: {particle_interval: 50}

@@ -48,6 +48,7 @@ def context(cfg: CaseConfig) -> dict:
         thermo_every=max(1, cfg.coupling.dem_steps_per_exchange * 1000),
         bed_file=None,
         box_height=cfg.domain.size[1],
+        all_frozen=False,
     )
     return ctx
 
@@ -70,6 +71,18 @@ def render(cfg: CaseConfig, run_dir: Path) -> Path:
         out.write_text(env.get_template(rel.as_posix()).render(ctx))
     (run_dir / "dem").mkdir(parents=True, exist_ok=True)
     dem = _env(DEM_TEMPLATES).get_template(f"{cfg.template}.in.j2")
+    if cfg.particles.placement.kind == "lattice":
+        import numpy as np
+        from sedflow.bed import FROZEN, MOBILE, frozen_types, write_data
+        p = cfg.particles
+        x = p.placement.lattice()
+        types = frozen_types(x[:, 1], p.diameter, p.frozen_layers)
+        if (types == FROZEN).all():
+            # LIGGGHTS wants atom type 1 present: a fully fixed bed keeps type 1, frozen as a whole
+            types[:], ctx["all_frozen"] = MOBILE, True
+        write_data(run_dir / "dem" / "bed.data", cfg.domain.size, x, np.full(len(x), p.diameter),
+                   np.full(len(x), p.density), types)
+        ctx["bed_file"] = "bed.data"
     if cfg.particles.placement.kind == "bed":
         # the settling box may be taller than the channel, to insert loosely
         region = cfg.particles.placement.region

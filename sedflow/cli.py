@@ -64,8 +64,9 @@ def _report(a):
 
 
 def _metrics(a):
-    from sedflow.analysis import cloud, settling
-    m = {"settling": settling.settling_metrics, "cloud": cloud.cloud_metrics}[a.kind](Path(a.run_dir))
+    from sedflow.analysis import cloud, packed_bed, settling
+    m = {"settling": settling.settling_metrics, "cloud": cloud.cloud_metrics,
+         "packed-bed": packed_bed.packed_bed_metrics}[a.kind](Path(a.run_dir))
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text(json.dumps(m, indent=2))
     print(json.dumps(m, indent=2))
@@ -92,7 +93,8 @@ def main(argv=None) -> int:
     p.add_argument("--transport", choices=["library", "files"])
     p.set_defaults(func=_run)
     for kind, what in (("settling", "terminal velocity vs Schiller-Naumann"),
-                       ("cloud", "momentum balance, collisions, rest on the bottom")):
+                       ("cloud", "momentum balance, collisions, rest on the bottom"),
+                       ("packed-bed", "pressure gradient through a fixed bed vs the drag law")):
         p = sub.add_parser(f"{kind}-metrics", help=what)
         p.add_argument("run_dir")
         p.add_argument("out")

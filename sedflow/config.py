@@ -47,6 +47,7 @@ class Fluid(_Strict):
     turbulence: Literal["laminar", "LES"] = "laminar"
     mean_velocity: float | None = Field(None, description="bulk velocity in x held by meanVelocityForce, m/s")
     top: Literal["wall", "slip"] = "wall"
+    bottom: Literal["wall", "slip"] = "wall"
     # poiseuille: a parabolic profile over the settled bed with the bulk velocity, so a
     # laminar run starts near its steady state instead of spending ~hf^2/nu spinning up
     initial: Literal["rest", "poiseuille"] = "rest"
@@ -57,10 +58,11 @@ class Placement(_Strict):
     """Where the grains start: one grain (`single`), random positions in `region`
     (`random`), or a bed settled from random positions in `region` under gravity with
     no fluid (`bed`, made by `sedflow settle`)."""
-    kind: Literal["single", "random", "bed"]
+    kind: Literal["single", "random", "bed", "lattice"]
     position: tuple[float, float, float] | None = None   # single
     region: tuple[float, float, float, float, float, float] | None = None  # xlo xhi ylo yhi zlo zhi
     seed: int = 12345
+    spacing: float | None = Field(None, gt=0, description="lattice: simple cubic spacing, m")
     settle_speed: float = Field(2e-3, gt=0, description="bed: settled when every grain is slower, m/s")
     settle_max_steps: int = Field(400000, ge=1000)
 
@@ -70,7 +72,17 @@ class Placement(_Strict):
             raise ValueError("kind 'single' needs position: [x, y, z]")
         if self.kind != "single" and self.region is None:
             raise ValueError(f"kind '{self.kind}' needs region: [xlo, xhi, ylo, yhi, zlo, zhi]")
+        if self.kind == "lattice" and self.spacing is None:
+            raise ValueError("kind 'lattice' needs spacing (m)")
         return self
+
+    def lattice(self):
+        """Simple cubic lattice sites in the region, cell-centred (spacing/2 from its faces)."""
+        import numpy as np
+        r, s = self.region, self.spacing
+        axes = [np.arange(r[2 * a] + s / 2, r[2 * a + 1] - s / 2 + 1e-12 * s, s) for a in range(3)]
+        X, Y, Z = np.meshgrid(*axes, indexing="ij")
+        return np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
 
 
 class Particles(_Strict):
@@ -79,6 +91,13 @@ class Particles(_Strict):
     count: int = Field(ge=1)
     placement: Placement
     frozen_layers: int = Field(0, ge=0, description="bed: grains below this many diameters are frozen")
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.placement.kind == "lattice" and len(self.placement.lattice()) != self.count:
+            raise ValueError(f"count: the lattice has {len(self.placement.lattice())} sites, "
+                             f"not {self.count}; set count to that")
+        return self
 
 
 class Contact(_Strict):

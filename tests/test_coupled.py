@@ -116,3 +116,13 @@ def test_dem_failure_stops_the_fluid(tmp_path, transport):
         run_case(run)
     assert "log.liggghts" in str(err.value)
     assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1
+
+
+@pytest.mark.parametrize("model, forces", [("A", ["pressure_gradient", "buoyancy"]), ("B", ["buoyancy"])])
+def test_packed_bed_needs_the_ergun_pressure_gradient(tmp_path, model, forces):
+    from sedflow.analysis.packed_bed import packed_bed_metrics
+    run = prepare(tmp_path, "packed_bed", coupling={"end_time": 0.03, "model": model, "forces": forces})
+    run_case(run)
+    m = packed_bed_metrics(run)["pressure_gradient"]
+    assert m["pass"], m
+    assert m["value"] == pytest.approx(m["reference"], rel=1e-6)   # uniform bed: exact

@@ -4,7 +4,7 @@ scale: laptop          # laptop | paper
 case1_series: [case1a, case1b, case1c, case1d, case1e, case1f, case1g]
 # reports: results/<name>.html from the results of these cases
 reports:
-  report: [settling, cloud, case1a, case1b, case1c, case1d, case1e, case1f, case1g]
+  report: [settling, cloud, packed_bed, case1a, case1b, case1c, case1d, case1e, case1f, case1g]
   case1_report: [case1a, case1b, case1c, case1d, case1e, case1f, case1g]
   smoke_report: [case1a_smoke]
 # per-scale overrides of catalogue keys: {scale: {case: {"dotted.key": value}}}

@@ -23,6 +23,15 @@ rule cloud_metrics:
         "sedflow cloud-metrics runs/cloud {output}"
 
 
+rule packed_bed_metrics:
+    input:
+        "runs/packed_bed/output/particles.h5",
+    output:
+        "results/packed_bed/metrics.json",
+    shell:
+        "sedflow packed-bed-metrics runs/packed_bed {output}"
+
+
 rule case1_metrics:
     input:
         "runs/{case1}/output/particles.h5",
