@@ -52,7 +52,7 @@ cases:
       model: B
       forces: [buoyancy]
       averaging: {weights: trilinear, smoothing: diffusion, bandwidth: [4, 2, 4], steps: 3}
-    output: {particle_interval: 200, progress_interval: 30}
+    output: {particle_interval: 200, progress_interval: 30, vtk_interval: 1000}
   case1a: {extends: _case1, fluid: {mean_velocity: 0.1171875}}   # Re 375, Ly 32 dp
   case1b: {extends: _case1, fluid: {mean_velocity: 0.234375}}    # Re 750
   case1c: {extends: _case1, fluid: {mean_velocity: 0.3515625}}   # Re 1125
@@ -67,7 +67,7 @@ cases:
     domain: {size: [0.004, 0.016, 0.002], cells: [4, 50, 2]}
     particles: {count: 560, placement: {kind: bed, region: [0, 0.004, 0, 0.024, 0, 0.002]}}
     coupling: {end_time: 0.03}
-    output: {particle_interval: 20, progress_interval: 10}
+    output: {particle_interval: 20, progress_interval: 10, vtk_interval: 100}
 
   # Flow through a fixed bed (frozen simple cubic lattice, eps_s = 0.393) at Re_p ~ 0.1:
   # the driving pressure gradient must be the drag law's (here Ergun) over the bed.

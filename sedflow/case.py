@@ -69,6 +69,7 @@ def render(cfg: CaseConfig, run_dir: Path) -> Path:
         out = run_dir / "fluid" / rel
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(env.get_template(rel.as_posix()).render(ctx))
+    (run_dir / "fluid" / "fluid.foam").touch()   # what ParaView opens
     (run_dir / "dem").mkdir(parents=True, exist_ok=True)
     dem = _env(DEM_TEMPLATES).get_template(f"{cfg.template}.in.j2")
     if cfg.particles.placement.kind == "lattice":

@@ -34,7 +34,7 @@ from sedflow.coupling.failure import ENV as failure_env, report
 from sedflow.coupling.fluid import FluidSolver, FluidState, remove_exchange_dir
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.mesh import CouplingFields, Grid
-from sedflow.coupling.record import FluidRecorder, Recorder
+from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
 from sedflow.models import drag as drag_laws
 from sedflow.models import forces as force_models
 
@@ -230,11 +230,13 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
         grid = Grid.from_cells(fluid.centres, fluid.volumes, lo, hi, cfg.domain.periodic)
         coupler = Coupler(cfg, grid)
         frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval, grid))
+        vtk = VtkWriter(out / "vtk", cfg.output.vtk_interval)
         p = dem.state()
         coupler.to_mesh(p, flow)                    # forces for the first interval
         forces = coupler.particle_forces(p, flow)
         rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
         frec.write(0, p.time, coupler.eps_s, flow)
+        vtk.write(0, p)
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
         for k in range(1, n_x + 1):
             dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
@@ -246,6 +248,7 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
             forces = coupler.particle_forces(p, flow)           # 4, 5
             rec.write(k, p, forces, balance)
             frec.write(k, p.time, coupler.eps_s, flow)
+            vtk.write(k, p)
             progress.update(p.time, k, n_x)
         progress.update(p.time, n_x, n_x, force=True)
         # The overhead ratio compares the exchange loop's wall time with the time the two

@@ -88,3 +88,30 @@ class FluidRecorder(Recorder):
             self._append("time", [t])
             self._append("eps_s", [self._avg(eps_s)])
             self._append("Ux", [self._avg(flow.U[:, 0])])
+
+
+class VtkWriter:
+    """Particle snapshots as VTK (output/vtk/particles_<k>.vtu, meshio) with a ParaView
+    collection (particles.pvd) of their times. The fluid fields are OpenFOAM's own time
+    folders: open fluid/fluid.foam in ParaView."""
+
+    def __init__(self, folder: Path, interval: int):
+        self.folder, self.interval = Path(folder), interval
+        self.entries: list[tuple[float, str]] = []
+        if interval:
+            self.folder.mkdir(parents=True, exist_ok=True)
+
+    def write(self, k: int, p) -> None:
+        if not self.interval or k % self.interval:
+            return
+        import meshio
+        name = f"particles_{k:07d}.vtu"
+        cells = [("vertex", np.arange(p.ids.size).reshape(-1, 1))]
+        meshio.write(self.folder / name, meshio.Mesh(
+            p.x, cells, point_data={"velocity": p.v, "omega": p.omega, "radius": p.radius,
+                                    "type": p.type.astype(np.int32), "id": p.ids.astype(np.int64)}))
+        self.entries.append((p.time, name))
+        rows = "\n".join(f'    <DataSet timestep="{t!r}" file="{f}"/>' for t, f in self.entries)
+        (self.folder / "particles.pvd").write_text(
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+            f"{rows}\n  </Collection>\n</VTKFile>\n")

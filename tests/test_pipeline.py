@@ -1,0 +1,45 @@
+"""CI smoke: a tiny Case 1 through the whole Snakemake pipeline to the HTML report
+(settle in LIGGGHTS -> mesh -> coupled run -> metrics -> figures -> report)."""
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_smoke_case_through_snakemake(tmp_path):
+    for item in ("Snakefile", "workflow", "config"):
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    snakemake = Path(sys.executable).with_name("snakemake")
+    res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/laptop", "validate_smoke"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    run = tmp_path / "runs" / "case1a_smoke"
+    bed = json.loads((run / "dem" / "bed.json").read_text())
+    assert bed["grains"] == 560 and bed["frozen"] > 50
+    metrics = json.loads((tmp_path / "results" / "case1a_smoke" / "metrics.json").read_text())
+    for name in ("phi_pois", "qp_over_qviscD", "hm_over_dp", "eps_bed_abs", "hf_over_dp"):
+        assert set(metrics[name]) >= {"value", "reference", "tolerance", "unit", "pass"}
+    # Re_bulk is what meanVelocityForce holds: it must be the configured one
+    assert abs(metrics["re_bulk"]["value"] / 375 - 1) < 0.02
+    html = (tmp_path / "results" / "smoke_report.html").read_text()
+    assert "qp_over_qviscD" in html and "data:image/png;base64" in html
+    with h5py.File(run / "output" / "particles.h5") as h5:
+        fluid, grains = h5["momentum/fluid"][1:], h5["momentum/particles"][1:]
+        assert (h5["type"][:] == 3).sum() == bed["frozen"]
+    np.testing.assert_allclose(fluid, -grains, rtol=0, atol=1e-12 * np.abs(grains).max())
+    # what ParaView opens: particle snapshots (VTK) and the OpenFOAM case
+    import meshio
+    snaps = sorted((run / "output" / "vtk").glob("particles_*.vtu"))
+    assert len(snaps) >= 3 and (run / "output" / "vtk" / "particles.pvd").exists()
+    mesh = meshio.read(snaps[-1])
+    assert mesh.points.shape == (560, 3) and mesh.point_data["velocity"].shape == (560, 3)
+    assert (run / "fluid" / "fluid.foam").exists()
+    times = [float(d.name) for d in (run / "fluid").iterdir() if d.name.replace(".", "").isdigit()]
+    assert max(times) > 0.029      # the fluid's last state, written at stop
