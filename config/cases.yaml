@@ -52,7 +52,7 @@ cases:
       model: B
       forces: [buoyancy]
       averaging: {weights: trilinear, smoothing: diffusion, bandwidth: [4, 2, 4], steps: 3}
-    output: {particle_interval: 200, progress_interval: 30, vtk_interval: 1000}
+    output: {particle_interval: 200, progress_interval: 30, vtk_interval: 1000, checkpoint_interval: 2000}
   case1a: {extends: _case1, fluid: {mean_velocity: 0.1171875}}   # Re 375, Ly 32 dp
   case1b: {extends: _case1, fluid: {mean_velocity: 0.234375}}    # Re 750
   case1c: {extends: _case1, fluid: {mean_velocity: 0.3515625}}   # Re 1125

@@ -49,6 +49,7 @@ def context(cfg: CaseConfig) -> dict:
         bed_file=None,
         box_height=cfg.domain.size[1],
         all_frozen=False,
+        restart_file=None,
     )
     return ctx
 
@@ -91,6 +92,9 @@ def render(cfg: CaseConfig, run_dir: Path) -> Path:
             dem.render({**ctx, "box_height": max(cfg.domain.size[1], region[3])}))
         ctx["bed_file"] = "bed.data"
     (run_dir / "dem" / "in.liggghts").write_text(dem.render(ctx))
+    # the same set-up from a checkpoint's LIGGGHTS restart file (grains, history)
+    (run_dir / "dem" / "restart.in").write_text(
+        dem.render({**ctx, "restart_file": str((run_dir / "output" / "checkpoint" / "dem.restart").resolve())}))
     (run_dir / "case.yaml").write_text(yaml.safe_dump(json.loads(cfg.model_dump_json()), sort_keys=False))
     (run_dir / "metadata.json").write_text(json.dumps({"case": cfg.name, **cfg.derived()}, indent=2))
     return run_dir

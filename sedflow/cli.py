@@ -42,7 +42,7 @@ def _settle(a):
 
 def _run(a):
     from sedflow.coupling.driver import run_case
-    timing = run_case(Path(a.run_dir), a.transport)
+    timing = run_case(Path(a.run_dir), a.transport, a.fresh)
     print(json.dumps(timing, indent=2))
 
 
@@ -91,6 +91,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("run", help="run the coupled simulation")
     p.add_argument("run_dir")
     p.add_argument("--transport", choices=["library", "files"])
+    p.add_argument("--fresh", action="store_true",
+                   help="start over even if a checkpoint exists (default: resume from it)")
     p.set_defaults(func=_run)
     for kind, what in (("settling", "terminal velocity vs Schiller-Naumann"),
                        ("cloud", "momentum balance, collisions, rest on the bottom"),

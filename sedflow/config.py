@@ -137,6 +137,7 @@ class Coupling(_Strict):
 class Output(_Strict):
     particle_interval: int = Field(1, ge=1, description="exchanges between particle records")
     vtk_interval: int = Field(0, ge=0, description="exchanges between VTK particle snapshots (0: none)")
+    checkpoint_interval: int = Field(0, ge=0, description="exchanges between checkpoints (0: none)")
     progress_interval: float = Field(5.0, gt=0, description="wall seconds between progress lines")
 
 

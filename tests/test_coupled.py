@@ -126,3 +126,33 @@ def test_packed_bed_needs_the_ergun_pressure_gradient(tmp_path, model, forces):
     m = packed_bed_metrics(run)["pressure_gradient"]
     assert m["pass"], m
     assert m["value"] == pytest.approx(m["reference"], rel=1e-6)   # uniform bed: exact
+
+
+def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
+    over = dict(coupling={"end_time": 0.04}, output={"particle_interval": 1, "checkpoint_interval": 100})
+    whole = prepare(tmp_path, "cloud", "whole", **over)
+    run_case(whole)
+    run = prepare(tmp_path, "cloud", "killed", **over)
+    state = run / "output" / "checkpoint" / "state.npz"
+
+    def kill_after_second_checkpoint():
+        while True:
+            if state.exists() and np.load(state)["meta"].item().find('"k": 200') >= 0:
+                pid = subprocess.run(["pgrep", "-f", f"sedflow.coupling.driver {run}"],
+                                     capture_output=True, text=True).stdout.split()
+                os.killpg(int(pid[0]), signal.SIGKILL)
+                return
+            time.sleep(0.05)
+    th = threading.Thread(target=kill_after_second_checkpoint)
+    th.start()
+    with pytest.raises(SolverError):
+        run_case(run)
+    th.join()
+    timing = run_case(run)                     # resumes
+    assert timing["resumed_at"] == 200 and timing["exchanges"] == 200
+    with h5py.File(whole / "output/particles.h5") as a, h5py.File(run / "output/particles.h5") as b:
+        assert (np.diff(b["exchange"][:]) == 1).all() and b["exchange"][-1] == a["exchange"][-1]
+        assert b["momentum/fluid"].shape == a["momentum/fluid"].shape
+        np.testing.assert_allclose(b["x"][:201], a["x"][:201], rtol=0, atol=1e-15)  # before the kill
+        # after it: the same run to within what OpenFOAM's restart changes (first-order first step)
+        np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=2e-3 * 5e-4)

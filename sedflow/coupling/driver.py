@@ -31,8 +31,9 @@ from sedflow.config import CaseConfig, load_case
 from sedflow.coupling.dem import DEMError, make_transport
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.failure import ENV as failure_env, report
-from sedflow.coupling.fluid import FluidSolver, FluidState, remove_exchange_dir
+from sedflow.coupling.fluid import FluidSolver, FluidState, remove_exchange_dir, set_start_time
 from sedflow.coupling.averaging import Averaging
+from sedflow.coupling.checkpoint import STATE_KEYS, Checkpoint
 from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
 from sedflow.models import drag as drag_laws
@@ -144,6 +145,18 @@ class Coupler:
                            self._explicit, self._to_fluid)
         return self.last
 
+    def restore(self, state: dict, p) -> int:
+        """Take up a checkpoint's state; returns its exchange index."""
+        meta = state["meta"]
+        if int(p.step) != meta["dem_step"]:
+            raise SolverError(f"checkpoint mismatch: LIGGGHTS restarted at step {p.step}, the "
+                              f"coupler's state is of step {meta['dem_step']}; rerun with --fresh")
+        self.eps_s = state["eps_s"]
+        self.last = Forces(*(state[key] for key in STATE_KEYS))
+        self._fluid_paired = np.array(meta["fluid_paired"])
+        self._fluid_stepped = meta["fluid_stepped"]
+        return meta["k"]
+
     def momentum_balance(self, fields, flow: FluidState) -> tuple[np.ndarray, np.ndarray]:
         """(fluid, grains): the coupling force (N) each received for the interval just
         run, from the grains' displacement and the fluid's source; they sum to zero."""
@@ -172,7 +185,7 @@ class Progress:
               f"{speed:.3g} sim-s/wall-s  wall {wall:.0f} s  ETA {eta:.0f} s", flush=True)
 
 
-def run_case(run_dir: Path, transport: str | None = None) -> dict:
+def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -> dict:
     """Run the coupled simulation of a rendered run folder; returns the timing summary.
 
     The exchange loop runs in a child process: libliggghts ends its host process on any
@@ -186,7 +199,8 @@ def run_case(run_dir: Path, transport: str | None = None) -> dict:
     failure = out / "failure.json"
     failure.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "sedflow.coupling.driver", str(run_dir)]
-    child = subprocess.Popen(cmd + (["--transport", transport] if transport else []),
+    cmd += (["--transport", transport] if transport else []) + (["--fresh"] if fresh else [])
+    child = subprocess.Popen(cmd,
                              start_new_session=True, env={**os.environ, failure_env: str(failure)})
     try:
         rc = child.wait()
@@ -209,7 +223,7 @@ def run_case(run_dir: Path, transport: str | None = None) -> dict:
                       f"logs: {log}, {run_dir / 'fluid' / 'log.sedflowFoam'}")
 
 
-def _couple(run_dir: Path, transport: str | None = None) -> dict:
+def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) -> dict:
     run_dir = Path(run_dir).resolve()
     cfg = load_case(run_dir / "case.yaml")
     transport = transport or cfg.dem.transport
@@ -217,28 +231,42 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
     out.mkdir(exist_ok=True)
     n_x = cfg.n_exchanges
     N = cfg.coupling.dem_steps_per_exchange
+    every = cfg.output.checkpoint_interval
+    ckpt = Checkpoint(out / "checkpoint")
+    resume = ckpt.load() if ckpt.exists() and not fresh else None
+    if resume:      # OpenFOAM from the checkpoint's fields, LIGGGHTS from its restart file
+        set_start_time(run_dir / "fluid", resume["meta"]["fluid_time"])
+        print(f"[{cfg.name}] resuming from the checkpoint at exchange {resume['meta']['k']}", flush=True)
     progress = Progress(cfg.name, cfg.coupling.end_time, cfg.output.progress_interval)
     wall0 = time.monotonic()
     fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout)
-    dem = make_transport(transport, run_dir / "dem" / "in.liggghts", run_dir / "dem",
-                         run_dir / "dem" / "log.liggghts", cfg.coupling.timeout, N)
-    with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval) as rec, \
+    script = run_dir / "dem" / ("restart.in" if resume else "in.liggghts")
+    dem = make_transport(transport, script, run_dir / "dem", run_dir / "dem" / "log.liggghts",
+                         cfg.coupling.timeout, N)
+    rows = resume["meta"]["records"] if resume else None
+    with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval, rows) as rec, \
             contextlib.ExitStack() as stack:
         flow = fluid.start()
         dem.start()
         lo, hi = np.zeros(3), np.array(cfg.domain.size)
         grid = Grid.from_cells(fluid.centres, fluid.volumes, lo, hi, cfg.domain.periodic)
         coupler = Coupler(cfg, grid)
-        frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval, grid))
+        frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval,
+                                                 grid, rows))
         vtk = VtkWriter(out / "vtk", cfg.output.vtk_interval)
         p = dem.state()
-        coupler.to_mesh(p, flow)                    # forces for the first interval
-        forces = coupler.particle_forces(p, flow)
-        rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
-        frec.write(0, p.time, coupler.eps_s, flow)
-        vtk.write(0, p)
+        if resume:
+            k0 = coupler.restore(resume, p)
+            forces = coupler.last
+        else:
+            k0 = 0
+            coupler.to_mesh(p, flow)                    # forces for the first interval
+            forces = coupler.particle_forces(p, flow)
+            rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
+            frec.write(0, p.time, coupler.eps_s, flow)
+            vtk.write(0, p)
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
-        for k in range(1, n_x + 1):
+        for k in range(k0 + 1, n_x + 1):
             dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
             dem.advance(N)                                      # 1
             p = dem.state()
@@ -249,18 +277,22 @@ def _couple(run_dir: Path, transport: str | None = None) -> dict:
             rec.write(k, p, forces, balance)
             frec.write(k, p.time, coupler.eps_s, flow)
             vtk.write(k, p)
+            if every and k % every == 0 and k < n_x:
+                fluid_time = fluid.checkpoint()
+                ckpt.save(k, fluid_time, dem, coupler, {**rec.rows(), **frec.rows()})
             progress.update(p.time, k, n_x)
         progress.update(p.time, n_x, n_x, force=True)
         # The overhead ratio compares the exchange loop's wall time with the time the two
         # solvers spent computing in it (start-up and insertion are reported apart).
         loop = time.monotonic() - loop0
         solvers = (dem.compute_seconds - dem0) + (fluid.compute_seconds - fluid0)
-        timing = {"transport": transport, "exchanges": n_x, "loop_wall_seconds": loop,
+        timing = {"transport": transport, "exchanges": n_x - k0, "resumed_at": k0,
+                  "loop_wall_seconds": loop,
                   "dem_compute_seconds": dem.compute_seconds - dem0,
                   "fluid_compute_seconds": fluid.compute_seconds - fluid0,
                   "solvers_seconds": solvers, "overhead_ratio": loop / solvers,
-                  "seconds_per_exchange": loop / n_x,
-                  "coupler_seconds_per_exchange": (loop - solvers) / n_x}
+                  "seconds_per_exchange": loop / (n_x - k0),
+                  "coupler_seconds_per_exchange": (loop - solvers) / (n_x - k0)}
     timing["total_wall_seconds"] = time.monotonic() - wall0
     (out / "timing.json").write_text(json.dumps(timing, indent=2))
     return timing
@@ -270,9 +302,10 @@ def _child(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("run_dir")
     ap.add_argument("--transport")
+    ap.add_argument("--fresh", action="store_true")
     a = ap.parse_args(argv)
     try:
-        _couple(Path(a.run_dir), a.transport)
+        _couple(Path(a.run_dir), a.transport, a.fresh)
     except (SolverError, DEMError) as e:
         report(type(e).__name__, str(e))
         return 1

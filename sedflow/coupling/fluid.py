@@ -43,6 +43,14 @@ def remove_exchange_dir(xdir: Path) -> None:
         shutil.rmtree(xdir)
 
 
+def set_start_time(case_dir: Path, t: float) -> None:
+    """Start OpenFOAM from the fields written at time t (a checkpoint)."""
+    import foamlib
+    cd = foamlib.FoamFile(Path(case_dir) / "system" / "controlDict")
+    cd["startFrom"] = "startTime"
+    cd["startTime"] = t
+
+
 class FluidSolver:
     """Starts sedflowFoam once; `step` hands it the coupling fields and returns its new state."""
 
@@ -87,6 +95,11 @@ class FluidSolver:
             raise SolverError(f"OpenFOAM answered exchange {words[1]} to step {k}; log: {self.log_path}")
         self.compute_seconds = float(words[3])
         return self._read_state(float(words[2]))
+
+    def checkpoint(self) -> float:
+        """Have the solver write its fields now; returns their time."""
+        self._send("write")
+        return float(self._expect("written")[1])
 
     def _send(self, line: str) -> None:
         os.write(self._to, (line + "\n").encode())

@@ -19,14 +19,30 @@ import numpy as np
 
 
 class Recorder:
-    def __init__(self, path: Path, interval: int):
+    def __init__(self, path: Path, interval: int, resume_rows: dict | None = None):
         self.path, self.interval = Path(path), interval
+        self.resume_rows = resume_rows
         self.h5 = None
         self._momentum = []    # buffered: one HDF5 append per exchange would cost ~1 ms
 
     def __enter__(self):
-        self.h5 = h5py.File(self.path, "w")
+        if self.resume_rows is None:
+            self.h5 = h5py.File(self.path, "w")
+        else:   # continue a checkpointed run: drop the rows written after the checkpoint
+            self.h5 = h5py.File(self.path, "a")
+            for name, n in self.resume_rows.items():
+                if name.startswith(self.path.name + ":") and name.split(":", 1)[1] in self.h5:
+                    self.h5[name.split(":", 1)[1]].resize(n, axis=0)
         return self
+
+    def rows(self) -> dict:
+        """Rows of every growing dataset (after flushing), keyed by file:dataset."""
+        self._flush()
+        self.h5.flush()
+        out = {}
+        self.h5.visititems(lambda name, obj: out.__setitem__(f"{self.path.name}:{name}", obj.shape[0])
+                           if isinstance(obj, h5py.Dataset) and obj.maxshape[0] is None else None)
+        return out
 
     def __exit__(self, *_):
         self._flush()      # also on failure: what was computed is kept
@@ -67,8 +83,8 @@ class Recorder:
 
 
 class FluidRecorder(Recorder):
-    def __init__(self, path: Path, interval: int, grid):
-        super().__init__(path, interval)
+    def __init__(self, path: Path, interval: int, grid, resume_rows: dict | None = None):
+        super().__init__(path, interval, resume_rows)
         self.grid = grid
         # plane average over x and z of each y layer: cells of a layer share one volume
         self.layer = np.zeros(grid.ncells, dtype=np.int64)

@@ -35,11 +35,12 @@ rule mesh:
 
 
 rule couple:
+    # timing.json marks a finished run. The records (output/particles.h5, fluid.h5) are
+    # not declared outputs: Snakemake would delete them before rerunning a killed run,
+    # which instead resumes from its last checkpoint and appends to them.
     input:
         "runs/{case}/fluid/constant/polyMesh/boundary",
     output:
-        "runs/{case}/output/particles.h5",
-        "runs/{case}/output/fluid.h5",
         "runs/{case}/output/timing.json",
     log:
         "runs/{case}/couple.log",

@@ -7,7 +7,7 @@ wildcard_constraints:
 
 rule settling_metrics:
     input:
-        "runs/settling/output/particles.h5",
+        "runs/settling/output/timing.json",
     output:
         "results/settling/metrics.json",
     shell:
@@ -16,7 +16,7 @@ rule settling_metrics:
 
 rule cloud_metrics:
     input:
-        "runs/cloud/output/particles.h5",
+        "runs/cloud/output/timing.json",
     output:
         "results/cloud/metrics.json",
     shell:
@@ -25,7 +25,7 @@ rule cloud_metrics:
 
 rule packed_bed_metrics:
     input:
-        "runs/packed_bed/output/particles.h5",
+        "runs/packed_bed/output/timing.json",
     output:
         "results/packed_bed/metrics.json",
     shell:
@@ -34,8 +34,7 @@ rule packed_bed_metrics:
 
 rule case1_metrics:
     input:
-        "runs/{case1}/output/particles.h5",
-        "runs/{case1}/output/fluid.h5",
+        "runs/{case1}/output/timing.json",
     output:
         "results/{case1}/metrics.json",
         "results/{case1}/series.h5",

@@ -11,6 +11,7 @@ Description
       "step k": read to_fluid.bin (eps_s, Us, Ksl, Fexp), advance nSubSteps
                 time steps, write from_fluid.bin (U, rho grad p, curl U,
                 DU/Dt); send "done k <t> <computeSecondsTotal>"
+      "write" : write the current time (a checkpoint), send "written <t>"
       "stop"  : write the current time, send "bye <t>", exit 0
       EOF     : the driver died; exit 3
 
@@ -147,6 +148,13 @@ int main(int argc, char *argv[])
             io.sendLine("bye " + timeStr());
             Info<< "End\n" << endl;
             return 0;
+        }
+        else if (word == "write")
+        {
+            // checkpoint: the fields of the current time, as a restart point
+            runTime.writeNow();
+            io.sendLine("written " + timeStr());
+            continue;
         }
         else if (word != "step")
         {
