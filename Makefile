@@ -3,15 +3,12 @@ SHELL := /bin/bash
 export PATH := $(CURDIR)/.venv/bin:$(PATH)
 PROFILE ?= laptop
 
-.PHONY: setup test test-all validate bench clean
+.PHONY: setup test validate bench clean
 setup:
 	bash scripts/setup.sh
 
 test: setup
 	pytest -q
-
-test-all: setup          # includes the slow coupled runs
-	pytest -q -m ""
 
 validate: setup
 	snakemake --profile workflow/profiles/$(PROFILE) validate_all
