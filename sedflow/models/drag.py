@@ -28,15 +28,11 @@ import math
 
 import numpy as np
 
+from sedflow.models.registry import registrar
+
 DRAG_LAWS: dict[str, type["DragLaw"]] = {}
 
-
-def register(name: str):
-    def deco(cls):
-        cls.name = name
-        DRAG_LAWS[name] = cls
-        return cls
-    return deco
+register = registrar(DRAG_LAWS)
 
 
 def make(name: str) -> "DragLaw":

@@ -13,15 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sedflow.models.registry import registrar
+
 FORCES: dict[str, type["Force"]] = {}
 
-
-def register(name: str):
-    def deco(cls):
-        cls.name = name
-        FORCES[name] = cls
-        return cls
-    return deco
+register = registrar(FORCES)
 
 
 @dataclass
