@@ -8,9 +8,12 @@ Deposition (particles -> intensive cell fields) is  P = S Wᵀ / V  and sampling
 - S is the diffusion smoothing of Sun & Xiao (2015): the deposited field is diffused,
   d(phi)/d(tau) = div(D grad phi), to tau = b^2/4 (a Gaussian kernel exp(-r^2/b^2)),
   with bandwidth b per axis, periodic where the mesh is periodic and no flux at walls,
-  in `steps` implicit (backward Euler) pseudo-time steps. Each step solves
-  (V - dtau L) phi_new = V phi_old with L the symmetric finite-volume Laplacian, whose
-  columns sum to zero: total particle volume and momentum are conserved to round-off.
+  in `steps` implicit (backward Euler) pseudo-time steps. On the rectilinear mesh the
+  diffusion splits by axis (the heat kernel is a product of 1-D kernels), so each step
+  is S_a = (h - dtau c_a L_a)^-1 h along each axis a in turn: L_a the 1-D symmetric
+  finite-volume Laplacian, h the cell widths. Its columns sum to zero, so the total
+  particle volume and momentum are conserved to round-off; with V = h_x h_y h_z the
+  adjoint V^-1 Sᵀ V of S_z S_y S_x is S_x S_y S_z, which sampling applies.
 Because the fluid's drag source uses P and the particles' drag uses Q = (V P)ᵀ, the
 force the fluid receives is exactly minus the force the particles receive.
 """
@@ -18,7 +21,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from sedflow.coupling.mesh import Grid
 
@@ -45,11 +47,12 @@ def _axis_weights(grid: Grid, x: np.ndarray, ax: int):
 class Averaging:
     def __init__(self, grid: Grid, kind: str = "cell", bandwidth=None, steps: int = 3):
         self.grid, self.kind = grid, kind
-        self._lu = None
+        self.smooth = None
         if bandwidth is not None:
-            self.steps = int(steps)
-            A = sp.diags(grid.volume) - laplacian(grid, [b * b / 4 for b in bandwidth]) / self.steps
-            self._lu = splu(A.tocsc())
+            # one dense (n_a x n_a) step operator per axis, applied `steps` times
+            self.smooth = [np.linalg.matrix_power(axis_step(grid.edges[a], grid.periodic[a],
+                                                            bandwidth[a] ** 2 / 4 / steps), steps)
+                           for a in range(3)]
 
     # --- particle weights -------------------------------------------------------------
     def weights(self, x: np.ndarray) -> sp.csr_matrix:
@@ -69,49 +72,40 @@ class Averaging:
                              shape=(n, g.ncells))
 
     # --- the adjoint pair ---------------------------------------------------------------
+    def _apply(self, field: np.ndarray, axes) -> np.ndarray:
+        """Apply the per-axis smoothing operators, in the given axis order."""
+        ids = self.grid.cell_id
+        f = field[ids]                         # (nx, ny, nz, k) in grid order
+        for a in axes:
+            f = np.moveaxis(np.tensordot(self.smooth[a], f, axes=(1, a)), 0, a)
+        out = np.empty_like(field)
+        out[ids] = f
+        return out
+
     def deposit(self, W: sp.csr_matrix, q: np.ndarray) -> np.ndarray:
         """Per-particle extensive quantities q (n, k) -> intensive cell fields (ncells, k)."""
-        e = np.asarray(W.T @ q)
-        if self._lu is None:
-            return e / self.grid.volume[:, None]
-        phi = self._lu.solve(e)
-        for _ in range(self.steps - 1):
-            phi = self._lu.solve(self.grid.volume[:, None] * phi)
-        return phi
+        phi = np.asarray(W.T @ q) / self.grid.volume[:, None]
+        return phi if self.smooth is None else self._apply(phi, (0, 1, 2))
 
     def sample(self, W: sp.csr_matrix, field: np.ndarray) -> np.ndarray:
         """Cell fields (ncells, k) -> values at the particles (n, k), adjoint of deposit."""
-        f = field
-        if self._lu is not None:
-            for _ in range(self.steps):
-                f = self._lu.solve(self.grid.volume[:, None] * f)
+        f = field if self.smooth is None else self._apply(field, (2, 1, 0))
         return np.asarray(W @ f)
 
 
-def laplacian(grid: Grid, coeff) -> sp.csr_matrix:
-    """Finite-volume L with (L phi)_i = sum_j g_ij (phi_j - phi_i), g = coeff_a A_f / h."""
-    ids = grid.cell_id
-    rows, cols, vals = [], [], []
-    for a in range(3):
-        e = grid.edges[a]
-        c = 0.5 * (e[1:] + e[:-1])
-        n = c.size
-        if n < 2:
-            continue
-        lo = np.arange(n - 1)
-        hi = lo + 1
-        dist = c[1:] - c[:-1]
-        if grid.periodic[a]:
-            lo, hi = np.append(lo, n - 1), np.append(hi, 0)
-            dist = np.append(dist, (e[-1] - c[-1]) + (c[0] - e[0]))
-        other = [b for b in range(3) if b != a]
-        area = np.multiply.outer(np.diff(grid.edges[other[0]]), np.diff(grid.edges[other[1]]))
-        for k in range(lo.size):
-            i = np.take(ids, lo[k], axis=a).ravel()
-            j = np.take(ids, hi[k], axis=a).ravel()
-            g = coeff[a] * area.ravel() / dist[k]
-            rows += [i, j, i, j]
-            cols += [j, i, i, j]
-            vals += [g, g, -g, -g]
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(grid.ncells, grid.ncells))
+def axis_step(edges: np.ndarray, periodic: bool, dtau: float) -> np.ndarray:
+    """(h - dtau L)^-1 h for one axis: one backward-Euler diffusion step of an intensive
+    field, L with (L phi)_i = sum_j (phi_j - phi_i) / |c_j - c_i| over neighbours j."""
+    h = np.diff(edges)
+    c = 0.5 * (edges[1:] + edges[:-1])
+    n = c.size
+    L = np.zeros((n, n))
+    pairs = [(i, i + 1, c[i + 1] - c[i]) for i in range(n - 1)]
+    if periodic and n > 1:
+        pairs.append((n - 1, 0, (edges[-1] - c[-1]) + (c[0] - edges[0])))
+    for i, j, dist in pairs:
+        L[i, j] += 1 / dist
+        L[j, i] += 1 / dist
+        L[i, i] -= 1 / dist
+        L[j, j] -= 1 / dist
+    return np.linalg.solve(np.diag(h) - dtau * L, np.diag(h))
