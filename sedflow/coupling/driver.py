@@ -234,8 +234,9 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
     every = cfg.output.checkpoint_interval
     ckpt = Checkpoint(out / "checkpoint")
     resume = ckpt.load() if ckpt.exists() and not fresh else None
-    if resume:      # OpenFOAM from the checkpoint's fields, LIGGGHTS from its restart file
-        set_start_time(run_dir / "fluid", resume["meta"]["fluid_time"])
+    # OpenFOAM from the checkpoint's fields (LIGGGHTS from its restart file), or from 0
+    set_start_time(run_dir / "fluid", resume["meta"]["fluid_time"] if resume else 0)
+    if resume:
         print(f"[{cfg.name}] resuming from the checkpoint at exchange {resume['meta']['k']}", flush=True)
     progress = Progress(cfg.name, cfg.coupling.end_time, cfg.output.progress_interval)
     wall0 = time.monotonic()
