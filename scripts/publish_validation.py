@@ -1,0 +1,42 @@
+"""Copy the small results of finished runs into docs/validation/ (committed, linked from
+the README): each case's metrics.json and timing.json, the report's figures, and a table
+of every metric. Usage: python scripts/publish_validation.py [results] [runs] [docs/validation]"""
+import json
+import shutil
+import sys
+from pathlib import Path
+
+
+def main(results="results", runs="runs", out="docs/validation"):
+    results, runs, out = Path(results), Path(runs), Path(out)
+    rows = []
+    for metrics in sorted(results.glob("*/metrics.json")):
+        case = metrics.parent.name
+        if case.endswith("_smoke"):
+            continue
+        dest = out / case
+        dest.mkdir(parents=True, exist_ok=True)
+        shutil.copy(metrics, dest / "metrics.json")
+        timing = runs / case / "output" / "timing.json"
+        wall = ""
+        if timing.exists():
+            shutil.copy(timing, dest / "timing.json")
+            wall = f"{json.loads(timing.read_text())['total_wall_seconds']:.0f}"
+        for name, m in json.loads(metrics.read_text()).items():
+            rows.append(f"| {case} | {name} | {m['value']:.4g} | {m['reference']:.4g} | "
+                        f"{m['tolerance']:g} | {m['unit']} | {'pass' if m['pass'] else '**FAIL**'} | {wall} |")
+    for figs in results.glob("*report_figures"):
+        dest = out / "figures"
+        dest.mkdir(parents=True, exist_ok=True)
+        for png in figs.glob("*.png"):
+            shutil.copy(png, dest / png.name)
+        for csv in figs.glob("*.csv"):
+            shutil.copy(csv, dest / csv.name)
+    table = ["| case | metric | value | reference | tolerance | unit | | wall s |",
+             "|---|---|---|---|---|---|---|---|", *rows]
+    (out / "metrics.md").write_text("\n".join(table) + "\n")
+    print(f"published {len(rows)} metrics to {out}")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
