@@ -23,7 +23,7 @@ cases:
     domain: {size: [0.008, 0.016, 0.008], cells: [4, 8, 4]}
     particles: {count: 60, placement: {kind: random, region: [0, 0.008, 0.006, 0.014, 0, 0.008]}}
     dem: {timestep: 4.0e-6}
-    coupling: {end_time: 0.2, dem_steps_per_exchange: 25}
+    coupling: {end_time: 0.3, dem_steps_per_exchange: 25}
     output: {particle_interval: 5}
 
   # Overhead benchmark: Case-1a-sized (9,341 grains, 16 x 100 x 4 cells).
