@@ -3,8 +3,16 @@ import shlex
 
 import yaml
 
+from sedflow.config import load_catalogue
+
 with open(config["catalogue"]) as _fh:
     _CATALOGUE = yaml.safe_load(_fh)["cases"]
+_RESOLVED = load_catalogue(config["catalogue"])
+
+
+def case_entry(case):
+    """The case's settings after `extends` and defaults, as a canonical string."""
+    return json.dumps(_RESOLVED[case], sort_keys=True)
 
 
 def overrides(case):

@@ -2,15 +2,16 @@
 # Logs: runs/<case>/{settle,couple}.log beside the solvers' own logs.
 
 rule prepare:
-    input:
-        config["catalogue"],
+    # The case's own resolved entry is a parameter, not the catalogue file: editing one
+    # case (or the catalogue's layout) reruns only the cases whose settings changed.
     output:
         "runs/{case}/case.yaml",
     params:
         sets=lambda wc: overrides(wc.case),
+        entry=lambda wc: case_entry(wc.case),
     shell:
         "sedflow prepare {wildcards.case} runs/{wildcards.case} "
-        "--catalogue {input} {params.sets}"
+        "--catalogue {config[catalogue]} {params.sets}"
 
 
 rule settle:
