@@ -60,8 +60,8 @@ class Coupler:
     """Computes what each solver needs from the other one (steps 2, 4, 5) and keeps the
     momentum books: what the fluid receives equals minus what the grains receive."""
 
-    def __init__(self, cfg: CaseConfig, grid: Grid):
-        self.cfg, self.grid = cfg, grid
+    def __init__(self, cfg: CaseConfig, grid: Grid, dem_log: Path | None = None):
+        self.cfg, self.grid, self.dem_log = cfg, grid, dem_log
         self.drag = drag_laws.make(cfg.coupling.drag)
         self.forces = force_models.make(cfg.coupling.forces)
         self.props = force_models.FluidProps(cfg.fluid.rho, cfg.fluid.nu, cfg.gravity)
@@ -98,6 +98,9 @@ class Coupler:
         if last is None:
             self._grains_received = np.zeros(3)
             return np.zeros_like(p.v)
+        if p.x.shape != last.x.shape:
+            raise DEMError(f"grains were lost: {last.x.shape[0]} -> {p.x.shape[0]} (a grain left the "
+                           f"domain or the DEM became unstable); LIGGGHTS log: {self.dem_log}")
         dx = p.x - last.x
         periodic = np.array(self.cfg.domain.periodic)
         dx[:, periodic] -= self.box[periodic] * np.round(dx[:, periodic] / self.box[periodic])
@@ -251,7 +254,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
         dem.start()
         lo, hi = np.zeros(3), np.array(cfg.domain.size)
         grid = Grid.from_cells(fluid.centres, fluid.volumes, lo, hi, cfg.domain.periodic)
-        coupler = Coupler(cfg, grid)
+        coupler = Coupler(cfg, grid, dem.log_path)
         frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval,
                                                  grid, rows))
         vtk = VtkWriter(out / "vtk", cfg.output.vtk_interval)

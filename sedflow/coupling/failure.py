@@ -18,11 +18,13 @@ ENV = "SEDFLOW_FAILURE_FILE"
 
 
 def report(kind: str, message: str) -> None:
+    """To the supervisor's failure file if there is one (it tells the user), else stderr."""
     path = os.environ.get(ENV)
     if path:
         with open(path, "w") as fh:
             json.dump({"type": kind, "message": message}, fh)
-    print(f"sedflow: {kind}: {message}", file=sys.stderr, flush=True)
+    else:
+        print(f"sedflow: {kind}: {message}", file=sys.stderr, flush=True)
 
 
 class Watchdog:
