@@ -22,153 +22,19 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from sedflow.config import CaseConfig, load_case
+from sedflow.config import load_case
 from sedflow.coupling.dem import DEMError, make_transport
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.failure import ENV as failure_env, report
-from sedflow.coupling.fluid import FluidSolver, FluidState, remove_exchange_dir, set_start_time
-from sedflow.coupling.averaging import Averaging
-from sedflow.coupling.checkpoint import STATE_KEYS, Checkpoint
-from sedflow.coupling.mesh import CouplingFields, Grid
+from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time
+from sedflow.coupling.checkpoint import Checkpoint
+from sedflow.coupling.coupler import Coupler
+from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
-from sedflow.models import drag as drag_laws
-from sedflow.models import forces as force_models
-
-
-@dataclass
-class Forces:
-    """The fluid's forces on the grains for the next interval. LIGGGHTS applies
-    K (u - v) + explicit at every DEM step with the grain's current velocity v."""
-    K: np.ndarray          # (n,) drag coefficient, kg/s
-    u: np.ndarray          # (n, 3) fluid velocity at the grains (adjoint sampling)
-    v: np.ndarray          # (n, 3) grain velocities when set
-    x: np.ndarray          # (n, 3) grain positions when set
-    explicit: np.ndarray   # (n, 3) N, all non-drag fluid forces
-    to_fluid: np.ndarray   # (n, 3) N, the part of `explicit` whose reaction the fluid takes
-
-    @property
-    def drag(self):
-        return self.K[:, None] * (self.u - self.v)
-
-
-class Coupler:
-    """Computes what each solver needs from the other one (steps 2, 4, 5) and keeps the
-    momentum books: what the fluid receives equals minus what the grains receive."""
-
-    def __init__(self, cfg: CaseConfig, grid: Grid, dem_log: Path | None = None):
-        self.cfg, self.grid, self.dem_log = cfg, grid, dem_log
-        self.drag = drag_laws.make(cfg.coupling.drag)
-        self.forces = force_models.make(cfg.coupling.forces)
-        self.props = force_models.FluidProps(cfg.fluid.rho, cfg.fluid.nu, cfg.gravity)
-        av = cfg.coupling.averaging
-        bandwidth = ([b * cfg.particles.diameter for b in av.bandwidth]
-                     if av.smoothing == "diffusion" else None)
-        self.avg = Averaging(grid, av.weights, bandwidth, av.steps)
-        self.box = np.array(cfg.domain.size)
-        self.dt = cfg.exchange_interval
-        self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
-        self.last: Forces | None = None      # forces of the interval just run
-        self._W = self._K = self._explicit = self._to_fluid = None
-        self._fluid_paired = np.zeros(3)     # fluid's momentum paired with the next interval
-        self._correction = np.zeros(3)
-        self._grains_received = np.zeros(3)
-        self._fluid_stepped = False
-
-    def sample(self, W, flow: FluidState, p) -> force_models.FluidAtParticles:
-        at = self.avg.sample(W, np.hstack([flow.U, flow.gradP, flow.vorticity, flow.DUDt]))
-        eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
-        dvdt = None if self.last is None else (p.v - self.last.v) / self.dt
-        return force_models.FluidAtParticles(at[:, 0:3], at[:, 3:6], at[:, 6:9], at[:, 9:12],
-                                             eps_f, dvdt)
-
-    def close_interval(self, p) -> np.ndarray:
-        """Settle the drag of the interval just run; returns the force on the fluid that
-        completes it.
-
-        The fluid took K (v - u) with v the grain velocity at the exchange; the grain felt
-        K (u - v(t)) at each DEM step, whose mean is K (u - dx/dt) for a displacement dx
-        over the interval (velocity Verlet: x advances by dt times the velocity the force
-        used). The difference K (dx/dt - v) goes to the fluid with the next step."""
-        last = self.last
-        if last is None:
-            self._grains_received = np.zeros(3)
-            return np.zeros_like(p.v)
-        if p.x.shape != last.x.shape:
-            raise DEMError(f"grains were lost: {last.x.shape[0]} -> {p.x.shape[0]} (a grain left the "
-                           f"domain or the DEM became unstable); LIGGGHTS log: {self.dem_log}")
-        dx = p.x - last.x
-        periodic = np.array(self.cfg.domain.periodic)
-        dx[:, periodic] -= self.box[periodic] * np.round(dx[:, periodic] / self.box[periodic])
-        v_mean = dx / self.dt
-        felt = last.K[:, None] * (last.u - v_mean) + last.to_fluid
-        self._grains_received = felt.sum(axis=0)
-        if not self._fluid_stepped:
-            return -felt    # the first forces were set before any fluid step: all of it
-        return last.K[:, None] * (v_mean - last.v)
-
-    def to_mesh(self, p, flow: FluidState):
-        """Step 2: the fields for the fluid from the new grain state and the last flow."""
-        d = 2 * p.radius
-        W = self.avg.weights(p.x)
-        at_p = self.sample(W, flow, p)
-        K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
-                                  self.props.rho, self.props.nu)
-        if self.cfg.coupling.model == "B":
-            K = K / at_p.eps_f      # the drag carries the pressure gradient
-        explicit = np.zeros_like(p.v)
-        to_fluid = np.zeros_like(p.v)
-        for f in self.forces:
-            fi = f(d, p.v, at_p, self.props)
-            explicit += fi
-            if f.to_fluid:
-                to_fluid += fi
-        correction = self.close_interval(p)
-        self._correction = correction.sum(axis=0)
-        vp = np.pi / 6 * d ** 3
-        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, K[:, None] * p.v,
-                                                 to_fluid - correction]))
-        eps_s, Ksl = c[:, 0], c[:, 4]
-        # Us is volume-weighted (continuity needs eps_s Us); the drag source needs
-        # sum(K v), so the difference goes into Fexp, with minus the explicit forces.
-        Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
-        Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
-        self.eps_s = eps_s
-        self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
-        return CouplingFields(eps_s, Us, Ksl, Fexp)
-
-    def particle_forces(self, p, flow: FluidState) -> Forces:
-        """Steps 4-5: drag toward the new fluid velocity, sampled by the adjoint of the
-        deposit, with the K the fluid used implicitly."""
-        self.last = Forces(self._K, self.avg.sample(self._W, flow.U), p.v, p.x,
-                           self._explicit, self._to_fluid)
-        return self.last
-
-    def restore(self, state: dict, p) -> int:
-        """Take up a checkpoint's state; returns its exchange index."""
-        meta = state["meta"]
-        if int(p.step) != meta["dem_step"]:
-            raise SolverError(f"checkpoint mismatch: LIGGGHTS restarted at step {p.step}, the "
-                              f"coupler's state is of step {meta['dem_step']}; rerun with --fresh")
-        self.eps_s = state["eps_s"]
-        self.last = Forces(*(state[key] for key in STATE_KEYS))
-        self._fluid_paired = np.array(meta["fluid_paired"])
-        self._fluid_stepped = meta["fluid_stepped"]
-        return meta["k"]
-
-    def momentum_balance(self, fields, flow: FluidState) -> tuple[np.ndarray, np.ndarray]:
-        """(fluid, grains): the coupling force (N) each received for the interval just
-        run, from the grains' displacement and the fluid's source; they sum to zero."""
-        src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp
-        received = (src * self.grid.volume[:, None]).sum(axis=0)
-        fluid = self._fluid_paired + self._correction
-        self._fluid_paired = received - self._correction
-        self._fluid_stepped = True
-        return fluid, self._grains_received
 
 
 class Progress:

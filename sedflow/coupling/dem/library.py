@@ -21,7 +21,6 @@ import ctypes
 import os
 import time
 from contextlib import contextmanager
-from pathlib import Path
 
 import numpy as np
 
