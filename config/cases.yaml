@@ -31,7 +31,7 @@ cases:
     domain: {size: [0.016, 0.016, 0.008], cells: [16, 100, 4]}
     particles: {count: 9341, placement: {kind: random, region: [0, 0.016, 0.0, 0.0145, 0, 0.008]}}
     dem: {timestep: 5.0e-6}
-    coupling: {end_time: 0.03, dem_steps_per_exchange: 20, averaging: {weights: cell}}
+    coupling: {end_time: 0.03, dem_steps_per_exchange: 20}   # default trilinear weights
     output: {particle_interval: 100, progress_interval: 10}
 
   # ---- Case 1, "flat bed in motion" (paper Tables 1-2; SediFoam's BL24 input) ----

@@ -60,8 +60,13 @@ class Averaging:
         else:
             (xl, xh, tx), (yl, yh, ty), (zl, zh, tz) = (
                 _axis_weights(g, x[:, a], a) for a in range(3))
-            ids = g.cell_id
-            cols = np.stack([ids[i, j, k] for k in (zl, zh) for j in (yl, yh) for i in (xl, xh)], axis=1)
+            _, ny, nz = g.cell_id.shape
+            flat = g.cell_id.ravel()
+            # grid index (i ny + j) nz + k of the 8 corners, as one (n, 8) array
+            ix = np.stack([xl, xh], axis=1)[:, None, None, :] * (ny * nz)
+            iy = np.stack([yl, yh], axis=1)[:, None, :, None] * nz
+            iz = np.stack([zl, zh], axis=1)[:, :, None, None]
+            cols = flat[(ix + iy + iz).reshape(n, 8)]
             wx, wy, wz = (np.stack([1 - t, t], axis=1) for t in (tx, ty, tz))
             vals = (wz[:, :, None, None] * wy[:, None, :, None] * wx[:, None, None, :]).reshape(n, 8)
         # CSR straight from the (n, m) layout; a repeated column (at a wall) just adds up.
