@@ -40,6 +40,10 @@ def test_smoke_case_through_snakemake(tmp_path):
     assert len(snaps) >= 3 and (run / "output" / "vtk" / "particles.pvd").exists()
     mesh = meshio.read(snaps[-1])
     assert mesh.points.shape == (560, 3) and mesh.point_data["velocity"].shape == (560, 3)
+    fluid_vtk = meshio.read(sorted((run / "output" / "vtk").glob("fluid_*.vtu"))[-1])
+    assert fluid_vtk.cells[0].data.shape == (4 * 50 * 2, 8)
+    eps = fluid_vtk.cell_data["eps_s"][0]
+    assert 0.3 < eps.max() < 1.0 and (eps >= -1e-12).all()     # the bed is there
     assert (run / "fluid" / "fluid.foam").exists()
     times = [float(d.name) for d in (run / "fluid").iterdir() if d.name.replace(".", "").isdigit()]
     assert max(times) > 0.029      # the fluid's last state, written at stop

@@ -123,7 +123,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
         coupler = Coupler(cfg, grid, dem.log_path)
         frec = stack.enter_context(FluidRecorder(out / "fluid.h5", cfg.output.particle_interval,
                                                  grid, rows))
-        vtk = VtkWriter(out / "vtk", cfg.output.vtk_interval)
+        vtk = VtkWriter(out / "vtk", cfg.output.vtk_interval, grid)
         p = dem.state()
         if resume:
             k0 = coupler.restore(resume, p)
@@ -134,7 +134,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             forces = coupler.particle_forces(p, flow)
             rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
             frec.write(0, p.time, coupler.eps_s, flow)
-            vtk.write(0, p)
+            vtk.write(0, p, flow, coupler.eps_s)
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
         for k in range(k0 + 1, n_x + 1):
             dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
@@ -146,7 +146,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             forces = coupler.particle_forces(p, flow)           # 4, 5
             rec.write(k, p, forces, balance)
             frec.write(k, p.time, coupler.eps_s, flow)
-            vtk.write(k, p)
+            vtk.write(k, p, flow, coupler.eps_s)
             if every and k % every == 0 and k < n_x:
                 fluid_time = fluid.checkpoint()
                 ckpt.save(k, fluid_time, dem, coupler, {**rec.rows(), **frec.rows()})

@@ -107,27 +107,52 @@ class FluidRecorder(Recorder):
 
 
 class VtkWriter:
-    """Particle snapshots as VTK (output/vtk/particles_<k>.vtu, meshio) with a ParaView
-    collection (particles.pvd) of their times. The fluid fields are OpenFOAM's own time
-    folders: open fluid/fluid.foam in ParaView."""
+    """VTK snapshots for ParaView every `interval` exchanges (meshio): the grains
+    (output/vtk/particles_<k>.vtu: velocity, spin, radius, type, id) and the coupled fluid
+    fields on the mesh (fluid_<k>.vtu: U, grad p, eps_s), each with a .pvd collection of
+    their times. OpenFOAM's own time folders open as fluid/fluid.foam."""
 
-    def __init__(self, folder: Path, interval: int):
-        self.folder, self.interval = Path(folder), interval
-        self.entries: list[tuple[float, str]] = []
+    def __init__(self, folder: Path, interval: int, grid=None):
+        self.folder, self.interval, self.grid = Path(folder), interval, grid
+        self.entries: dict[str, list[tuple[float, str]]] = {"particles": [], "fluid": []}
         if interval:
             self.folder.mkdir(parents=True, exist_ok=True)
+            if grid is not None:
+                self._hexes = _hex_mesh(grid)
 
-    def write(self, k: int, p) -> None:
+    def write(self, k: int, p, flow=None, eps_s=None) -> None:
         if not self.interval or k % self.interval:
             return
         import meshio
-        name = f"particles_{k:07d}.vtu"
         cells = [("vertex", np.arange(p.ids.size).reshape(-1, 1))]
-        meshio.write(self.folder / name, meshio.Mesh(
+        self._add("particles", k, p.time, meshio.Mesh(
             p.x, cells, point_data={"velocity": p.v, "omega": p.omega, "radius": p.radius,
                                     "type": p.type.astype(np.int32), "id": p.ids.astype(np.int64)}))
-        self.entries.append((p.time, name))
-        rows = "\n".join(f'    <DataSet timestep="{t!r}" file="{f}"/>' for t, f in self.entries)
-        (self.folder / "particles.pvd").write_text(
+        if flow is not None and self.grid is not None:
+            points, hexes, order = self._hexes
+            self._add("fluid", k, p.time, meshio.Mesh(points, [("hexahedron", hexes)], cell_data={
+                "U": [flow.U[order]], "gradP": [flow.gradP[order]], "eps_s": [eps_s[order]]}))
+
+    def _add(self, kind: str, k: int, t: float, mesh) -> None:
+        import meshio
+        name = f"{kind}_{k:07d}.vtu"
+        meshio.write(self.folder / name, mesh)
+        self.entries[kind].append((t, name))
+        rows = "\n".join(f'    <DataSet timestep="{t!r}" file="{f}"/>' for t, f in self.entries[kind])
+        (self.folder / f"{kind}.pvd").write_text(
             '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
             f"{rows}\n  </Collection>\n</VTKFile>\n")
+
+
+def _hex_mesh(grid):
+    """Points and hexahedra of the rectilinear mesh, and the OpenFOAM index of each hexahedron."""
+    ex, ey, ez = grid.edges
+    X, Y, Z = np.meshgrid(ex, ey, ez, indexing="ij")
+    points = np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
+    nx, ny, nz = grid.cell_id.shape
+    pid = np.arange(points.shape[0]).reshape(nx + 1, ny + 1, nz + 1)
+    i, j, k = (a.ravel() for a in np.meshgrid(np.arange(nx), np.arange(ny), np.arange(nz), indexing="ij"))
+    corner = lambda di, dj, dk: pid[i + di, j + dj, k + dk]   # noqa: E731
+    hexes = np.stack([corner(0, 0, 0), corner(1, 0, 0), corner(1, 1, 0), corner(0, 1, 0),
+                      corner(0, 0, 1), corner(1, 0, 1), corner(1, 1, 1), corner(0, 1, 1)], axis=1)
+    return points, hexes, grid.cell_id[i, j, k]
