@@ -1,7 +1,8 @@
 """The coupled CFD-DEM run: both solvers start once and alternate exchanges.
 
 Each exchange k (interval dt_x = N DEM steps = M CFD steps), as in the paper's algorithm:
-  1. DEM advance: LIGGGHTS integrates N steps with the fluid forces held fixed;
+  1. DEM advance: LIGGGHTS integrates N steps with the fluid force of the last exchange
+     (drag coefficient, fluid velocity and explicit forces held; see step 5);
   2. particles -> mesh: eps_s, Us, the implicit drag coefficient Ksl and the explicit
      force on the fluid, from the new particle state and the last fluid field;
   3. fluid step(s): OpenFOAM advances M steps of the locally averaged equations;
@@ -10,7 +11,9 @@ Each exchange k (interval dt_x = N DEM steps = M CFD steps), as in the paper's a
      evaluates it with each grain's current velocity at every DEM step), plus the
      explicit forces, handed to LIGGGHTS for the next interval.
 The momentum the fluid receives for each interval is exactly minus what the grains
-receive (recorded in output/particles.h5, momentum/*).
+receive (recorded in output/particles.h5, momentum/*). The loop runs in a child process
+that `run_case` supervises; every `output.checkpoint_interval` exchanges it checkpoints,
+and a run that finds a checkpoint resumes from it.
 """
 from __future__ import annotations
 
