@@ -48,6 +48,7 @@ class Coupler:
                      if av.smoothing == "diffusion" else None)
         self.avg = Averaging(grid, av.weights, bandwidth, av.steps)
         self.box = np.array(cfg.domain.size)
+        self.periodic = np.array(cfg.domain.periodic)
         self.dt = cfg.exchange_interval
         self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
         self.last: Forces | None = None      # forces of the interval just run
@@ -80,8 +81,8 @@ class Coupler:
             raise DEMError(f"grains were lost: {last.x.shape[0]} -> {p.x.shape[0]} (a grain left the "
                            f"domain or the DEM became unstable); LIGGGHTS log: {self.dem_log}")
         dx = p.x - last.x
-        periodic = np.array(self.cfg.domain.periodic)
-        dx[:, periodic] -= self.box[periodic] * np.round(dx[:, periodic] / self.box[periodic])
+        per = self.periodic
+        dx[:, per] -= self.box[per] * np.round(dx[:, per] / self.box[per])
         v_mean = dx / self.dt
         felt = last.K[:, None] * (last.u - v_mean) + last.to_fluid
         self._grains_received = felt.sum(axis=0)
