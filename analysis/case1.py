@@ -2,7 +2,10 @@
 
 Coordinates: x streamwise, y vertical (bottom wall y = 0, top wall y = Ly), x and z
 periodic. Every time average is over the steady part of the record: t >= t_start, by
-default the second half of the record (`steady_mask`).
+default the second half of the record (`steady_mask`): for the paper's 3 s runs, 1.5-3 s,
+where the flux of 1b and 1d stopped drifting in the 3 s runs of REFERENCE §8. The
+standard errors come from 5 block averages of that window (`block_stats`), and qp_drift
+(last block minus first, over the mean) says how stationary the window was.
 
 What is measured from a run folder runs/<case>/ (see `analyse_case1`):
 - qp(t), Eq. 9: particle volume flux per unit width, m^2/s;
@@ -74,6 +77,17 @@ def steady_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None
     """(mean, standard deviation) of a time series over its steady part."""
     s = np.asarray(series, dtype=float)[steady_mask(t, t_start)]
     return float(s.mean()), float(s.std())
+
+
+def block_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None,
+                n_blocks: int = 5) -> tuple[float, float, np.ndarray]:
+    """(mean, standard error, block means) of a series over its steady part, cut into
+    n_blocks consecutive blocks of equal length; the error is std(block means)/sqrt(n - 1),
+    which holds while a block is longer than the series' correlation time."""
+    s = np.asarray(series, dtype=float)[steady_mask(t, t_start)]
+    blocks = np.array([b.mean() for b in np.array_split(s, n_blocks) if b.size])
+    err = float(blocks.std(ddof=0) / math.sqrt(max(blocks.size - 1, 1)))
+    return float(s.mean()), err, blocks
 
 
 def sediment_flux(vx: np.ndarray, dp: float, lx: float, lz: float) -> np.ndarray:
@@ -181,6 +195,23 @@ def h_star(y: np.ndarray, ux: np.ndarray, ly: float) -> float:
     return ly - velocity_maximum(y, ux)[1]
 
 
+def clear_fluid_drag_fraction(y_edges: np.ndarray, drag: np.ndarray, y: np.ndarray,
+                              eps_s: np.ndarray, level: float = 1e-4) -> float:
+    """Share of the fluid's x-momentum loss to the grains, integral |drag| dy, that lies
+    in clear fluid: above the highest height where the grains' exact time-mean solid
+    fraction eps_s(y) reaches `level`. Grains take momentum only where they are, so this
+    is 0 up to round-off for a transfer kernel confined to the spheres."""
+    drag = np.abs(np.asarray(drag, dtype=float))
+    if not np.isfinite(drag).all() or drag.sum() == 0:
+        return float("nan")
+    occupied = np.nonzero(np.asarray(eps_s) >= level)[0]
+    top = y[occupied[-1]] + 0.5 * (y[1] - y[0]) if occupied.size else y[0]
+    lo, hi = y_edges[:-1], y_edges[1:]
+    share = np.clip((hi - top) / (hi - lo), 0.0, 1.0)       # part of each layer above `top`
+    dy = np.diff(y_edges)
+    return float((drag * dy * share).sum() / (drag * dy).sum())
+
+
 # ---------------------------------------------------------------- mobile layer
 def moving_fraction_profile(x: np.ndarray, v: np.ndarray, r: np.ndarray, edges: np.ndarray,
                             lx: float, lz: float, u_threshold: float) -> np.ndarray:
@@ -246,6 +277,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
     t, r, mob = p["time"], p["radius"], p["mobile"]
     qp = sediment_flux(p["vx_mobile"], dp, lx, lz)
     qp_mean, qp_std = steady_stats(t, qp, t_start)
+    _, qp_err, qp_blocks = block_stats(t, qp, t_start)
 
     nb = max(1, int(round(ly / (bin_width or dp / 10))))
     edges = np.linspace(0.0, ly, nb + 1)
@@ -260,21 +292,30 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
         tf, y_f, y_edges = h5["time"][:], h5["y"][:], h5["y_edges"][:]
         sel = steady_mask(tf, t_start)
         eps_f, ux = h5["eps_s"][:][sel].mean(axis=0), h5["Ux"][:][sel].mean(axis=0)
+        drag = h5["drag_x"][:][sel].mean(axis=0) if "drag_x" in h5 else np.full_like(ux, np.nan)
     qf = fluid_flow_rate(y_edges, eps_f, ux)
     um, y_max = velocity_maximum(y_f, ux)
     ga = galileo(dp, c["rho_p"], c["rho_f"], nu, c["g"])
     eps_moving = moving_fraction_profile(p["x"][:, mob], p["v"][:, mob], r[mob], edges, lx, lz,
                                          MOVING_THRESHOLD * um)
     hm = mobile_layer_thickness(yc, eps_moving, hb)
+    # hm per block of the steady part, for its error bar
+    hm_blocks = [mobile_layer_thickness(yc, moving_fraction_profile(
+        xb[:, mob], vb[:, mob], r[mob], edges, lx, lz, MOVING_THRESHOLD * um), hb)
+        for xb, vb in zip(np.array_split(p["x"], 5), np.array_split(p["v"], 5)) if len(xb)]
     re_bulk = qf / nu
     return {
         "time": t, "qp": qp,
         "y": yc, "eps_s": eps, "eps_s_moving": eps_moving,
-        "y_fluid": y_f, "Ux": ux, "eps_s_fluid": eps_f,
+        "y_fluid": y_f, "Ux": ux, "eps_s_fluid": eps_f, "drag_x": drag,
         "scalars": {
             "dp": dp, "Lx": lx, "Ly": ly, "Lz": lz, "nu": nu, "Ga": ga,
-            "t_start": float(t[steady_mask(t, t_start)][0]),
-            "qp_mean": qp_mean, "qp_std": qp_std, "hb": hb, "hf": hf, "eps_bed": eps_bed,
+            "t_start": float(t[steady_mask(t, t_start)][0]), "t_end": float(t[-1]),
+            "qp_mean": qp_mean, "qp_std": qp_std, "qp_err": qp_err,
+            "qp_drift": float((qp_blocks[-1] - qp_blocks[0]) / qp_mean) if qp_mean else 0.0,
+            "hm_err": float(np.std(hm_blocks) / math.sqrt(max(len(hm_blocks) - 1, 1))),
+            "drag_clear_fluid_fraction": clear_fluid_drag_fraction(y_edges, drag, yc, eps),
+            "hb": hb, "hf": hf, "eps_bed": eps_bed,
             "qf": qf, "re_bulk": re_bulk, "phi_pois": shields_poiseuille(re_bulk, ga, dp, hf),
             "q_visc_D": q_visc_d(ga, nu), "q_visc_h": q_visc_h(ga, nu, dp, hf),
             "Um_f": um, "h_star": ly - y_max, "hm": hm,
@@ -287,12 +328,16 @@ def metrics_from_analysis(a: dict, row: dict) -> dict:
     s = a["scalars"]
     dp, phi = s["dp"], s["phi_pois"]
     qvd = s["q_visc_D"]
-    return {
+    out = {
         "phi_pois": metric(phi, row["phi_pois"], 0.25, "-", report_only=True),
+        "simulated_time": metric(s["t_end"], 3.0, 0.01, "s",
+                                 reference_source="Sun & Xiao (2016) / SediFoam BL24 endTime"),
         "qp_over_qviscD": metric(s["qp_mean"] / qvd, float(qp_regression(phi)), 0.25, "-",
-                                 std=s["qp_std"] / qvd, phi_pois=phi,
+                                 std=s["qp_std"] / qvd, stderr=s["qp_err"] / qvd,
+                                 window=[s["t_start"], s["t_end"]], phi_pois=phi,
                                  reference_source="1.66 Phi_Pois^3.08 at the measured Phi_Pois"),
         "hm_over_dp": metric(s["hm"] / dp, float(hm_regression(phi)), 0.25, "-", phi_pois=phi,
+                             stderr=s["hm_err"] / dp,
                              reference_source="38.01 Phi_Pois^2.03 at the measured Phi_Pois"),
         "eps_bed_abs": metric(s["eps_bed"], row["eps_bed"], 0.03, "-", absolute=True),
         "hf_over_dp": metric(s["hf"] / dp, row["hf_over_dp"], 0.05, "-"),
@@ -300,6 +345,11 @@ def metrics_from_analysis(a: dict, row: dict) -> dict:
         "h_star_over_hf_abs": metric(s["h_star"] / s["hf"], 0.6, 0.1, "-", absolute=True,
                                      reference_source="Fig. 5d: 0.5-0.7"),
     }
+    if math.isfinite(s["drag_clear_fluid_fraction"]):     # runs that recorded drag_x
+        out["drag_clear_fluid_fraction_abs"] = metric(
+            s["drag_clear_fluid_fraction"], 0.0, 1e-6, "-", absolute=True,
+            reference_source="no drag where there are no grains")
+    return out
 
 
 def case1_metrics(run_dir: Path, reference_row: dict, t_start: float | None = None) -> dict:
@@ -308,12 +358,13 @@ def case1_metrics(run_dir: Path, reference_row: dict, t_start: float | None = No
 
 
 # ---------------------------------------------------------------- files
-ARRAYS = ("time", "qp", "y", "eps_s", "eps_s_moving", "y_fluid", "Ux", "eps_s_fluid")
+ARRAYS = ("time", "qp", "y", "eps_s", "eps_s_moving", "y_fluid", "Ux", "eps_s_fluid", "drag_x")
 
 
 def write_series(path: Path, a: dict, case: str, table2_key: str) -> None:
     """series.h5: datasets time, qp (m^2/s), y, eps_s, eps_s_moving (particle profiles on
-    slab centres), y_fluid, Ux, eps_s_fluid (steady-mean fluid profiles); root attributes:
+    slab centres), y_fluid, Ux, eps_s_fluid, drag_x (steady-mean fluid profiles, drag_x
+    the x-momentum the fluid loses to the grains, N/m^3); root attributes:
     every scalar of `analyse_case1` (SI) plus case and table2 (e.g. '1a')."""
     with h5py.File(path, "w") as h5:
         for name in ARRAYS:

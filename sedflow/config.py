@@ -113,9 +113,16 @@ class DEM(_Strict):
 
 class Averaging(_Strict):
     """Particle <-> mesh transfer (sedflow/coupling/averaging.py)."""
-    weights: Literal["cell", "trilinear"] = "trilinear"
+    # sphere: linear in x, z and the sphere's exact volume per cell layer in y
+    weights: Literal["cell", "trilinear", "sphere"] = "trilinear"
     smoothing: Literal["none", "diffusion"] = "none"
-    bandwidth: tuple[float, float, float] = Field((4.0, 2.0, 4.0), description="in particle diameters, x y z")
+    bandwidth: tuple[float, float, float] = Field((4.0, 2.0, 4.0), description="in particle diameters, x y z; 0: no smoothing along that axis")
+
+    @model_validator(mode="after")
+    def _check(self):
+        if min(self.bandwidth) < 0:
+            raise ValueError("bandwidth: each entry must be >= 0 (0 turns smoothing off on that axis)")
+        return self
     steps: int = Field(3, ge=1, description="implicit pseudo-time steps of the diffusion")
 
 

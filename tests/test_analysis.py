@@ -282,3 +282,24 @@ def test_solid_fraction_profile_matches_dense_evaluation():
     dense = np.diff(math.pi * (r[:, None] ** 2 * u - u ** 3 / 3), axis=1).sum(axis=0)
     np.testing.assert_allclose(c1.solid_fraction_profile(y, r, edges, 1.0, 1.0) * np.diff(edges),
                                dense, rtol=1e-12, atol=1e-15)
+
+
+def test_block_stats_hand_values():
+    # steady part: t >= 5 -> values 1..6 (6 samples) in 3 blocks: means 1.5, 3.5, 5.5
+    t = np.arange(11.0)
+    s = np.array([99, 99, 99, 99, 99, 1, 2, 3, 4, 5, 6], dtype=float)
+    mean, err, blocks = c1.block_stats(t, s, 5.0, n_blocks=3)
+    assert mean == pytest.approx(3.5)
+    np.testing.assert_allclose(blocks, [1.5, 3.5, 5.5])
+    # std of the block means (population) = sqrt(8/3), over sqrt(3 - 1)
+    assert err == pytest.approx(math.sqrt(8 / 3) / math.sqrt(2))
+
+
+def test_clear_fluid_drag_fraction():
+    # layers of 1 m: grains (eps_s >= 1e-4) up to y = 2; drag 1, 1, 1 below, 2 in [2, 3]
+    y_edges = np.arange(5.0)
+    y = np.linspace(0.05, 3.95, 40)                       # particle slabs of 0.1 m
+    eps = np.where(y < 2.0, 0.5, 0.0)
+    drag = np.array([1.0, 1.0, 0.0, 2.0])
+    assert c1.clear_fluid_drag_fraction(y_edges, drag, y, eps) == pytest.approx(0.5)
+    assert c1.clear_fluid_drag_fraction(y_edges, np.array([1.0, 1.0, 0.0, 0.0]), y, eps) == 0.0

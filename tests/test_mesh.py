@@ -30,7 +30,8 @@ def test_grid_edges_and_locate():
     assert c[2] == grid.locate(np.array([[0.5, 1.4, 0.5]]))[0]
 
 
-MODES = [("cell", None), ("trilinear", None), ("trilinear", (0.8, 0.3, 0.6)), ("cell", (0.8, 0.3, 0.6))]
+MODES = [("cell", None), ("trilinear", None), ("trilinear", (0.8, 0.3, 0.6)), ("cell", (0.8, 0.3, 0.6)),
+         ("sphere", None), ("sphere", (0.8, 0.0, 0.6))]
 
 
 @pytest.mark.parametrize("kind, bandwidth", MODES)
@@ -42,7 +43,7 @@ def test_averaging_conserves_and_balances_momentum(kind, bandwidth):
     x = rng.uniform((-1, 0, 0), (5.0, 1.5, 2.0), (n, 3))       # some outside in periodic x
     vp, K = rng.uniform(1e-4, 2e-3, n), rng.uniform(0.1, 1.0, n)
     v = rng.normal(size=(n, 3))
-    W = avg.weights(x)
+    W = avg.weights(x, rng.uniform(0.05, 0.3, n))
     V = grid.volume
     c = avg.deposit(W, np.column_stack([vp, vp[:, None] * v, K]))
     assert (c[:, 0] * V).sum() == pytest.approx(vp.sum(), rel=1e-12)
@@ -76,3 +77,34 @@ def test_diffusion_is_a_gaussian_of_the_bandwidth():
     mean = (phi * c).sum() / phi.sum()
     var = (phi * (c - mean) ** 2).sum() / phi.sum()
     assert var == pytest.approx(b * b / 2, rel=0.02)
+
+
+def test_sphere_weights_are_the_volume_share_per_layer():
+    # layers y: [0, .1], [.1, .3], [.3, .7], [.7, 1.5]; r = 0.2. Cap of height h holds
+    # h^2 (3r - h) / (4 r^3) of the sphere: h = 0.05 -> 0.04296875, h = 0.25 -> 0.68359375
+    grid, _ = graded_grid()
+    avg = Averaging(grid, "sphere")
+    W = avg.weights(np.array([[0.5, 0.25, 0.5], [0.5, 0.1, 0.5]]), np.array([0.2, 0.2]))
+    layer = np.zeros(grid.ncells, dtype=int)
+    for j in range(4):
+        layer[grid.cell_id[:, j, :].ravel()] = j
+    per_layer = np.array([np.bincount(layer, weights=W[i].toarray().ravel(), minlength=4) for i in range(2)])
+    np.testing.assert_allclose(per_layer[0], [0.04296875, 0.640625, 0.31640625, 0.0], atol=1e-15)
+    # a sphere crossing the bottom wall keeps the part below in the wall layer
+    np.testing.assert_allclose(per_layer[1], [0.5, 0.5, 0.0, 0.0], atol=1e-15)
+    # no weight in a layer the sphere does not reach, even with y smoothing off
+    assert per_layer[0][3] == 0.0
+
+
+def test_sphere_deposit_gives_the_exact_solid_fraction_profile():
+    from sedflow.analysis.case1 import solid_fraction_profile
+    grid, _ = graded_grid()
+    avg = Averaging(grid, "sphere", (0.8, 0.0, 0.6))
+    rng = np.random.default_rng(3)
+    n = 300
+    r = np.full(n, 0.1)
+    x = np.column_stack([rng.uniform(0, 4, n), rng.uniform(0.1, 1.4, n), rng.uniform(0, 2, n)])
+    eps = avg.deposit(avg.weights(x, r), (4 / 3 * np.pi * r ** 3)[:, None])[:, 0]
+    layer_avg = [(eps * grid.volume)[grid.cell_id[:, j, :].ravel()].sum() / grid.volume[grid.cell_id[:, j, :].ravel()].sum()
+                 for j in range(4)]
+    np.testing.assert_allclose(layer_avg, solid_fraction_profile(x[:, 1], r, grid.edges[1], 4.0, 2.0), rtol=1e-12)

@@ -3,12 +3,17 @@
 Deposition (particles -> intensive cell fields) is  P = S Wᵀ / V  and sampling
 (cell fields -> particles) is its adjoint  Q = W Sᵀ,  where
 - W (n_particles x n_cells) holds each particle's weights on cells: one 1 in its own
-  cell (`cell`) or trilinear weights on the 8 surrounding cell centres (`trilinear`;
-  weights past a wall fold into the wall cell, so nothing leaves the domain);
+  cell (`cell`), trilinear weights on the 8 surrounding cell centres (`trilinear`), or
+  (`sphere`) linear weights in x and z and, in y, the exact share of the sphere's volume
+  in each cell layer it crosses, so nothing of a grain reaches past its own surface
+  vertically (with a bed's drag coefficient ~1e5 times the viscous one, even a 1e-3 tail
+  of a smoothing kernel above the bed acts as a wall); weights past a wall fold into the
+  wall cell, so nothing leaves the domain;
 - S is the diffusion smoothing of Sun & Xiao (2015): the deposited field is diffused,
   d(phi)/d(tau) = div(D grad phi), to tau = b^2/4 (a Gaussian kernel exp(-r^2/b^2)),
   with bandwidth b per axis, periodic where the mesh is periodic and no flux at walls,
-  in `steps` implicit (backward Euler) pseudo-time steps. On the rectilinear mesh the
+  in `steps` implicit (backward Euler) pseudo-time steps; an axis of bandwidth 0 is
+  not smoothed. On the rectilinear mesh the
   diffusion splits by axis (the heat kernel is a product of 1-D kernels), so each step
   is S_a = (h - dtau c_a L_a)^-1 h along each axis a in turn: L_a the 1-D symmetric
   finite-volume Laplacian, h the cell widths. Its columns sum to zero, so the total
@@ -23,6 +28,28 @@ import numpy as np
 import scipy.sparse as sp
 
 from sedflow.coupling.mesh import Grid
+
+
+def _sphere_fraction(h: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Share of a sphere's volume below a plane at height h above its lowest point."""
+    h = np.clip(h, 0.0, 2 * r)
+    return h * h * (3 * r - h) / (4 * r ** 3)
+
+
+def _sphere_layers(edges: np.ndarray, y: np.ndarray, r: np.ndarray, m: int):
+    """Cell layers (n, m) crossed by each sphere and its volume share in each: layer j
+    spans edges[j]..edges[j+1]; the bottom and top layers also take what lies past the
+    walls. Layers past the sphere's top get weight 0."""
+    ny = edges.size - 1
+    lo = np.clip(np.searchsorted(edges, y - r, side="right") - 1, 0, ny - 1)
+    j = lo[:, None] + np.arange(m)[None, :]
+    inside = j <= ny - 1
+    j = np.minimum(j, ny - 1)
+    below = np.where(j == 0, -np.inf, edges[j])
+    above = np.where(j == ny - 1, np.inf, edges[j + 1])
+    base = (y - r)[:, None]
+    w = _sphere_fraction(above - base, r[:, None]) - _sphere_fraction(below - base, r[:, None])
+    return j, np.where(inside, w, 0.0)
 
 
 def _axis_weights(grid: Grid, x: np.ndarray, ax: int):
@@ -50,25 +77,35 @@ class Averaging:
         self.smooth = None
         if bandwidth is not None:
             self.smooth = [AxisDiffusion(grid.edges[a], grid.periodic[a], bandwidth[a] ** 2 / 4, steps)
-                           for a in range(3)]
+                           if bandwidth[a] > 0 else None for a in range(3)]
 
     # --- particle weights -------------------------------------------------------------
-    def weights(self, x: np.ndarray) -> sp.csr_matrix:
+    def weights(self, x: np.ndarray, radius: np.ndarray | None = None) -> sp.csr_matrix:
         n, g = x.shape[0], self.grid
         if self.kind == "cell":
             cols, vals = g.locate(x)[:, None], np.ones((n, 1))
         else:
-            (xl, xh, tx), (yl, yh, ty), (zl, zh, tz) = (
-                _axis_weights(g, x[:, a], a) for a in range(3))
+            (xl, xh, tx), (zl, zh, tz) = (_axis_weights(g, x[:, a], a) for a in (0, 2))
+            if self.kind == "sphere":
+                if radius is None:
+                    raise ValueError("sphere weights need the particle radii")
+                r = np.broadcast_to(np.asarray(radius, float), (n,))
+                # enough layers for the largest sphere over the thinnest layer
+                m = int(np.ceil(2 * r.max() / np.diff(g.edges[1]).min())) + 1
+                iy, wy = _sphere_layers(g.edges[1], x[:, 1], r, m)
+            else:
+                yl, yh, ty = _axis_weights(g, x[:, 1], 1)
+                iy, wy = np.stack([yl, yh], axis=1), np.stack([1 - ty, ty], axis=1)
             _, ny, nz = g.cell_id.shape
             flat = g.cell_id.ravel()
-            # grid index (i ny + j) nz + k of the 8 corners, as one (n, 8) array
+            m = iy.shape[1]
+            # grid index (i ny + j) nz + k of the 4 m corners, as one (n, 4 m) array
             ix = np.stack([xl, xh], axis=1)[:, None, None, :] * (ny * nz)
-            iy = np.stack([yl, yh], axis=1)[:, None, :, None] * nz
+            iy = iy[:, None, :, None] * nz
             iz = np.stack([zl, zh], axis=1)[:, :, None, None]
-            cols = flat[(ix + iy + iz).reshape(n, 8)]
-            wx, wy, wz = (np.stack([1 - t, t], axis=1) for t in (tx, ty, tz))
-            vals = (wz[:, :, None, None] * wy[:, None, :, None] * wx[:, None, None, :]).reshape(n, 8)
+            cols = flat[(ix + iy + iz).reshape(n, 4 * m)]
+            wx, wz = (np.stack([1 - t, t], axis=1) for t in (tx, tz))
+            vals = (wz[:, :, None, None] * wy[:, None, :, None] * wx[:, None, None, :]).reshape(n, 4 * m)
         # CSR straight from the (n, m) layout; a repeated column (at a wall) just adds up.
         m = cols.shape[1]
         return sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * m + 1, m)),
@@ -79,7 +116,7 @@ class Averaging:
         """Apply the per-axis smoothing operators, in the given axis order."""
         ids = self.grid.cell_id
         f = field[ids]                         # (nx, ny, nz, k) in grid order
-        for a in axes:
+        for a in (a for a in axes if self.smooth[a] is not None):
             f = np.moveaxis(np.tensordot(self.smooth[a].op, f, axes=(1, a)), 0, a)
         out = np.empty_like(field)
         out[ids] = f

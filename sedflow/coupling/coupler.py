@@ -93,7 +93,7 @@ class Coupler:
     def to_mesh(self, p, flow: FluidState):
         """Step 2: the fields for the fluid from the new grain state and the last flow."""
         d = 2 * p.radius
-        W = self.avg.weights(p.x)
+        W = self.avg.weights(p.x, p.radius)
         at_p = self.sample(W, flow, p)
         K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
                                   self.props.rho, self.props.nu)

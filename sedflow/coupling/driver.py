@@ -133,10 +133,10 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             forces = coupler.last
         else:
             k0 = 0
-            coupler.to_mesh(p, flow)                    # forces for the first interval
+            fields = coupler.to_mesh(p, flow)           # forces for the first interval
             forces = coupler.particle_forces(p, flow)
             rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
-            frec.write(0, p.time, coupler.eps_s, flow)
+            frec.write(0, p.time, coupler.eps_s, flow, fields)
             vtk.write(0, p, flow, coupler.eps_s)
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
         for k in range(k0 + 1, n_x + 1):
@@ -148,7 +148,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             balance = coupler.momentum_balance(fields, flow)
             forces = coupler.particle_forces(p, flow)           # 4, 5
             rec.write(k, p, forces, balance)
-            frec.write(k, p.time, coupler.eps_s, flow)
+            frec.write(k, p.time, coupler.eps_s, flow, fields)
             vtk.write(k, p, flow, coupler.eps_s)
             if every and k % every == 0 and k < n_x:
                 fluid_time = fluid.checkpoint()

@@ -1,7 +1,8 @@
 """Records of a coupled run in HDF5: output/particles.h5 and output/fluid.h5.
 
 fluid.h5, one row per record: time, and x-z plane averages per cell layer in y of the
-solid fraction the fluid saw (`eps_s`) and of the fluid velocity (`Ux`); `y` and
+solid fraction the fluid saw (`eps_s`), of the fluid velocity (`Ux`) and of the
+x-momentum the fluid loses to the grains per unit volume (`drag_x`, N/m^3); `y` and
 `y_edges` give the layers' centres and bounds.
 
 particles.h5:
@@ -95,7 +96,7 @@ class FluidRecorder(Recorder):
     def _avg(self, field):
         return np.bincount(self.layer, weights=field, minlength=self.count.size) / self.count
 
-    def write(self, k: int, t: float, eps_s: np.ndarray, flow) -> None:
+    def write(self, k: int, t: float, eps_s: np.ndarray, flow, fields=None) -> None:
         if "y" not in self.h5:
             e = self.grid.edges[1]
             self.h5["y_edges"] = e
@@ -104,6 +105,11 @@ class FluidRecorder(Recorder):
             self._append("time", [t])
             self._append("eps_s", [self._avg(eps_s)])
             self._append("Ux", [self._avg(flow.U[:, 0])])
+            if fields is not None:
+                # x-momentum the fluid loses to the grains per unit volume (N/m^3): the
+                # implicit drag with the new U plus the explicit part
+                sink = fields.Ksl * (flow.U[:, 0] - fields.Us[:, 0]) - fields.Fexp[:, 0]
+                self._append("drag_x", [self._avg(sink)])
 
 
 class VtkWriter:
