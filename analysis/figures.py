@@ -17,12 +17,12 @@ from sedflow.analysis.case1 import TABLE2, hm_regression, qp_regression, read_se
 
 # name -> (caption, what it compares with); the report uses the same text
 FIGURES = {
-    "fig3a_flux": ("Sediment flux qp/qvisc,D (Eq. 9, 10) against Phi_Pois (Eq. 7); mean and "
-                   "standard deviation over the steady part of each run.",
+    "fig3a_flux": ("Sediment flux qp/qvisc,D (Eq. 9, 10) against Phi_Pois (Eq. 7); mean over "
+                   "the steady part of each run, error bar: standard error of 5 block means.",
                    "Sun & Xiao (2016) Fig. 3a: regression 1.66 Phi_Pois^3.08 of Kidanemariam & "
                    "Uhlmann (2014b); open markers: the paper's Table 2 Phi_Pois on that line."),
     "fig4a_mobile_layer": ("Mobile layer thickness hm/dp (grains with |up| > 0.005 Um_f) "
-                           "against Phi_Pois.",
+                           "against Phi_Pois; error bar: standard error of 5 block values.",
                            "Sun & Xiao (2016) Fig. 4a: regression 38.01 Phi_Pois^2.03 of "
                            "Kidanemariam & Uhlmann (2014b)."),
     "fig5a_velocity": ("Time-averaged fluid velocity profiles <Ux>(y), steady part; the dashed "
@@ -32,6 +32,13 @@ FIGURES = {
                                   "wall to the velocity maximum.",
                                   "Sun & Xiao (2016) Fig. 5b; Poiseuille flow (dashed) for "
                                   "reference; Fig. 5d: h*/hf = 0.5-0.7."),
+    "fig_qp_time": ("qp(t)/qvisc,D per case; shaded: the steady window the statistics use "
+                    "(second half of the record), dots: its 5 block means.",
+                    "The regression 1.66 Phi_Pois^3.08 at the measured Phi_Pois (dashed)."),
+    "fig_drag_profile": ("Diagnosis of the velocity profile: the x-momentum the fluid loses "
+                         "to the grains per unit volume (normalised by its maximum) against "
+                         "y/dp, beside the grains' exact solid fraction eps_s(y) and hb.",
+                         "No drag may sit in clear fluid (eps_s = 0)."),
     "table2": ("Ours against the paper's Table 2: Re_bulk, hf/dp, Phi_Pois, eps_bed.",
                "Sun & Xiao (2016) Table 2."),
 }
@@ -99,7 +106,7 @@ def fig3a(cases, out_dir: Path) -> Path:
     fig = _regression_plot(
         cases, qp_regression,
         lambda c: c["scalars"]["qp_mean"] / c["scalars"]["q_visc_D"],
-        lambda c: c["scalars"]["qp_std"] / c["scalars"]["q_visc_D"],
+        lambda c: c["scalars"].get("qp_err", c["scalars"]["qp_std"]) / c["scalars"]["q_visc_D"],
         r"$q_p / q_{visc,D}$", r"$1.66\,\Phi^{3.08}$ (K&U 2014)")
     return save(fig, out_dir, "fig3a_flux")
 
@@ -107,7 +114,8 @@ def fig3a(cases, out_dir: Path) -> Path:
 def fig4a(cases, out_dir: Path) -> Path:
     """Fig. 4a: hm/dp against Phi_Pois."""
     fig = _regression_plot(cases, hm_regression,
-                           lambda c: c["scalars"]["hm"] / c["scalars"]["dp"], lambda c: 0.0,
+                           lambda c: c["scalars"]["hm"] / c["scalars"]["dp"],
+                           lambda c: c["scalars"].get("hm_err", 0.0) / c["scalars"]["dp"],
                            r"$h_m / d_p$", r"$38.01\,\Phi^{2.03}$ (K&U 2014)")
     return save(fig, out_dir, "fig4a_mobile_layer")
 
@@ -141,6 +149,51 @@ def fig5b(cases, out_dir: Path) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return save(fig, out_dir, "fig5b_velocity_normalised")
+
+
+def _panels(n: int):
+    cols = min(n, 4)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.8 * rows), squeeze=False)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    return fig, axes.ravel()
+
+
+def fig_qp_time(cases, out_dir: Path) -> Path:
+    """qp(t)/qvisc,D of each case, its steady window and block means."""
+    fig, axes = _panels(len(cases))
+    for ax, c in zip(axes, cases):
+        s = c["scalars"]
+        t, q = c["time"], c["qp"] / s["q_visc_D"]
+        ax.plot(t, q, lw=0.5)
+        ax.axvspan(s["t_start"], t[-1], color="0.9")
+        edges = np.array_split(np.nonzero(t >= s["t_start"])[0], 5)
+        ax.plot([t[e].mean() for e in edges], [q[e].mean() for e in edges], "ko", ms=3)
+        ax.axhline(float(qp_regression(s["phi_pois"])), ls="--", color="k", lw=0.8)
+        ax.set_title(c["name"], fontsize=9)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(r"$q_p / q_{visc,D}$")
+    return save(fig, out_dir, "fig_qp_time")
+
+
+def fig_drag_profile(cases, out_dir: Path) -> Path:
+    """drag_x(y) (normalised) beside the exact eps_s(y) and hb, one panel per case."""
+    fig, axes = _panels(len(cases))
+    for ax, c in zip(axes, cases):
+        s, dp = c["scalars"], c["scalars"]["dp"]
+        drag = c.get("drag_x")
+        if drag is not None and np.isfinite(drag).all() and np.abs(drag).max() > 0:
+            ax.plot(drag / np.abs(drag).max(), c["y_fluid"] / dp, label="drag_x / max")
+        ax.plot(c["eps_s"], c["y"] / dp, label=r"$\epsilon_s$ (grains)")
+        ax.axhline(s["hb"] / dp, ls="--", color="k", lw=0.8, label="hb")
+        ax.set_ylim(max(0.0, s["hb"] / dp - 8), min(s["Ly"] / dp, s["hb"] / dp + 8))
+        ax.set_title(f"{c['name']}: clear-fluid share {s.get('drag_clear_fluid_fraction', np.nan):.2g}",
+                     fontsize=8)
+        ax.set_xlabel("normalised")
+        ax.set_ylabel(r"$y / d_p$")
+        ax.legend(fontsize=6)
+    return save(fig, out_dir, "fig_drag_profile")
 
 
 def table2_comparison(cases) -> pd.DataFrame:
@@ -178,6 +231,8 @@ def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
     return {"fig3a_flux": fig3a(cases, out_dir), "fig4a_mobile_layer": fig4a(cases, out_dir),
             "fig5a_velocity": fig5a(cases, out_dir),
             "fig5b_velocity_normalised": fig5b(cases, out_dir),
+            "fig_qp_time": fig_qp_time(cases, out_dir),
+            "fig_drag_profile": fig_drag_profile(cases, out_dir),
             "table2": table2_figure(table2_comparison(cases), out_dir)}
 
 

@@ -72,8 +72,12 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     failure.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "sedflow.coupling.driver", str(run_dir)]
     cmd += (["--transport", transport] if transport else []) + (["--fresh"] if fresh else [])
-    child = subprocess.Popen(cmd,
-                             start_new_session=True, env={**os.environ, failure_env: str(failure)})
+    # One BLAS thread: the loop alternates with the solvers, and an idle OpenBLAS worker
+    # spinning beside it (measured 30-40 % of a core) slows the solvers of this run and
+    # of the run next to it. A user's own setting wins.
+    env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", **os.environ,
+           failure_env: str(failure)}
+    child = subprocess.Popen(cmd, start_new_session=True, env=env)
     try:
         rc = child.wait()
     finally:
