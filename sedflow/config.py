@@ -124,6 +124,11 @@ class Averaging(_Strict):
             raise ValueError("bandwidth: each entry must be >= 0 (0 turns smoothing off on that axis)")
         return self
     steps: int = Field(3, ge=1, description="implicit pseudo-time steps of the diffusion")
+    # the fluid velocity a grain is driven toward: the adjoint of the deposit (exact
+    # momentum pairing), or its own cell's value (SediFoam's UfSmooth 0) or trilinear
+    # between cell centres, unsmoothed; with these two the difference from the adjoint
+    # value goes to the fluid explicitly the next step, so momentum still balances.
+    sample: Literal["adjoint", "cell", "trilinear"] = "adjoint"
 
 
 class Coupling(_Strict):

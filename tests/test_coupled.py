@@ -156,3 +156,18 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
         np.testing.assert_allclose(b["x"][:201], a["x"][:201], rtol=0, atol=1e-15)  # before the kill
         # after it: the same run to within what OpenFOAM's restart changes (first-order first step)
         np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=2e-3 * 5e-4)
+
+
+@pytest.mark.parametrize("sample", ["cell", "trilinear"])
+def test_unsmoothed_fluid_sampling_keeps_the_momentum_books(tmp_path, sample):
+    # grains driven toward their cell's U (SediFoam's UfSmooth 0) while the fluid pairs
+    # the adjoint of the smoothed deposit: the difference goes to the fluid next step
+    run = prepare(tmp_path, "cloud", coupling={
+        "end_time": 0.02, "averaging": {"weights": "sphere", "smoothing": "diffusion",
+                                        "bandwidth": [2.0, 1.0, 2.0], "sample": sample}},
+        output={"particle_interval": 1})
+    run_case(run)
+    with h5py.File(run / "output/particles.h5") as h5:
+        fluid, parts = h5["momentum/fluid"][1:], h5["momentum/particles"][1:]
+    assert np.abs(parts[:, 1]).max() > 1e-8
+    np.testing.assert_allclose(fluid, -parts, rtol=0, atol=1e-12 * np.abs(parts).max())

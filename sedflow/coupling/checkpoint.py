@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-STATE_KEYS = ("K", "u", "v", "x", "explicit", "to_fluid")
+STATE_KEYS = ("K", "u", "u_adj", "v", "x", "explicit", "to_fluid")
 
 
 class Checkpoint:

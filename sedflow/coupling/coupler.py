@@ -23,7 +23,8 @@ class Forces:
     """The fluid's forces on the grains for the next interval. LIGGGHTS applies
     K (u - v) + explicit at every DEM step with the grain's current velocity v."""
     K: np.ndarray          # (n,) drag coefficient, kg/s
-    u: np.ndarray          # (n, 3) fluid velocity at the grains (adjoint sampling)
+    u: np.ndarray          # (n, 3) fluid velocity the grains are driven toward
+    u_adj: np.ndarray      # (n, 3) the adjoint sample of the same U (what the fluid paired)
     v: np.ndarray          # (n, 3) grain velocities when set
     x: np.ndarray          # (n, 3) grain positions when set
     explicit: np.ndarray   # (n, 3) N, all non-drag fluid forces
@@ -47,19 +48,26 @@ class Coupler:
         bandwidth = ([b * cfg.particles.diameter for b in av.bandwidth]
                      if av.smoothing == "diffusion" else None)
         self.avg = Averaging(grid, av.weights, bandwidth, av.steps)
+        # fluid velocity at the grains: the adjoint of the deposit, or an unsmoothed sample
+        self.sampler = None if av.sample == "adjoint" else Averaging(grid, av.sample)
         self.box = np.array(cfg.domain.size)
         self.periodic = np.array(cfg.domain.periodic)
         self.dt = cfg.exchange_interval
         self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
         self.last: Forces | None = None      # forces of the interval just run
-        self._W = self._K = self._explicit = self._to_fluid = None
+        self._W = self._Ws = self._K = self._explicit = self._to_fluid = None
         self._fluid_paired = np.zeros(3)     # fluid's momentum paired with the next interval
         self._correction = np.zeros(3)
         self._grains_received = np.zeros(3)
         self._fluid_stepped = False
 
+    def _at_grains(self, field):
+        """Fluid field at the grains of the last `to_mesh`, as the configured sampling sees it."""
+        return (self.sampler or self.avg).sample(self._Ws, field)
+
     def sample(self, W, flow: FluidState, p) -> force_models.FluidAtParticles:
-        at = self.avg.sample(W, np.hstack([flow.U, flow.gradP, flow.vorticity, flow.DUDt]))
+        self._Ws = W if self.sampler is None else self.sampler.weights(p.x, p.radius)
+        at = self._at_grains(np.hstack([flow.U, flow.gradP, flow.vorticity, flow.DUDt]))
         eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
         dvdt = None if self.last is None else (p.v - self.last.v) / self.dt
         return force_models.FluidAtParticles(at[:, 0:3], at[:, 3:6], at[:, 6:9], at[:, 9:12],
@@ -72,7 +80,9 @@ class Coupler:
         The fluid took K (v - u) with v the grain velocity at the exchange; the grain felt
         K (u - v(t)) at each DEM step, whose mean is K (u - dx/dt) for a displacement dx
         over the interval (velocity Verlet: x advances by dt times the velocity the force
-        used). The difference K (dx/dt - v) goes to the fluid with the next step."""
+        used). The difference K (dx/dt - v) goes to the fluid with the next step, and so
+        does K (u_adj - u) when the grains were driven toward a u other than the adjoint
+        sample u_adj of the U the fluid's implicit drag paired with."""
         last = self.last
         if last is None:
             self._grains_received = np.zeros(3)
@@ -88,7 +98,7 @@ class Coupler:
         self._grains_received = felt.sum(axis=0)
         if not self._fluid_stepped:
             return -felt    # the first forces were set before any fluid step: all of it
-        return last.K[:, None] * (v_mean - last.v)
+        return last.K[:, None] * (v_mean - last.v + last.u_adj - last.u)
 
     def to_mesh(self, p, flow: FluidState):
         """Step 2: the fields for the fluid from the new grain state and the last flow."""
@@ -121,10 +131,11 @@ class Coupler:
         return CouplingFields(eps_s, Us, Ksl, Fexp)
 
     def particle_forces(self, p, flow: FluidState) -> Forces:
-        """Steps 4-5: drag toward the new fluid velocity, sampled by the adjoint of the
-        deposit, with the K the fluid used implicitly."""
-        self.last = Forces(self._K, self.avg.sample(self._W, flow.U), p.v, p.x,
-                           self._explicit, self._to_fluid)
+        """Steps 4-5: drag toward the new fluid velocity (as configured: the adjoint of
+        the deposit, or an unsmoothed sample), with the K the fluid used implicitly."""
+        u_adj = self.avg.sample(self._W, flow.U)
+        u = u_adj if self.sampler is None else self._at_grains(flow.U)
+        self.last = Forces(self._K, u, u_adj, p.v, p.x, self._explicit, self._to_fluid)
         return self.last
 
     def restore(self, state: dict, p) -> int:
@@ -134,7 +145,8 @@ class Coupler:
             raise SolverError(f"checkpoint mismatch: LIGGGHTS restarted at step {p.step}, the "
                               f"coupler's state is of step {meta['dem_step']}; rerun with --fresh")
         self.eps_s = state["eps_s"]
-        self.last = Forces(*(state[key] for key in STATE_KEYS))
+        # checkpoints written before u_adj was kept had u == u_adj (adjoint sampling)
+        self.last = Forces(*(state.get(key, state["u"]) for key in STATE_KEYS))
         self._fluid_paired = np.array(meta["fluid_paired"])
         self._fluid_stepped = meta["fluid_stepped"]
         return meta["k"]
