@@ -131,7 +131,29 @@ class Averaging(_Strict):
     sample: Literal["adjoint", "cell", "trilinear"] = "adjoint"
 
 
+# Named coupling schemes: `coupling.scheme: NAME` sets these keys over the entry's own
+# (docs/validation/README.md, "Case 1 schemes"). Bandwidths b are ours: a Gaussian of
+# variance b^2/2, i.e. sigma = b/sqrt(2) (SediFoam's input: sigma = 1.41, 1.0, 1.41 dp).
+SCHEMES = {
+    # ours: the drag pair confined to the grains vertically (no drag in clear fluid),
+    # smoothed horizontally as the paper does
+    "sedflow": {"model": "B", "averaging": {"weights": "sphere", "smoothing": "diffusion",
+                                            "bandwidth": [4.0, 0.0, 4.0], "sample": "adjoint"}},
+    # the paper's printed bandwidths, b = 4, 2, 4 dp, applied to every exchanged field
+    "sun_xiao_2016": {"model": "B", "averaging": {"weights": "trilinear", "smoothing": "diffusion",
+                                                  "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint"}},
+    # the authors' BL24 input (xiaoh/sediFoam): smoothed eps_s, Us and drag with
+    # sigma = 1.41, 1.0, 1.41 dp, the fluid velocity of the grain's own cell
+    # (UfSmooth 0), model A with the pressure-gradient force
+    "sedifoam": {"model": "A", "forces": ["pressure_gradient", "buoyancy"],
+                 "averaging": {"weights": "trilinear", "smoothing": "diffusion",
+                               "bandwidth": [2.0, 1.4142135623730951, 2.0], "steps": 3,
+                               "sample": "cell"}},
+}
+
+
 class Coupling(_Strict):
+    scheme: Literal[tuple(SCHEMES)] | None = Field(None, description="named scheme: sets model, forces, averaging")
     dem_steps_per_exchange: int = Field(ge=1)
     end_time: float = Field(gt=0, description="simulated time of the coupled run, s")
     # A: the fluid carries -eps_f grad p and the grains get -Vp grad p (force
@@ -256,6 +278,12 @@ def _format(err: ValidationError, name: str) -> str:
 def parse_case(data: dict, name: str | None = None) -> CaseConfig:
     name = name or str(data.get("name", "?"))
     data = {"name": name, **data}
+    scheme = (data.get("coupling") or {}).get("scheme")
+    if scheme is not None:
+        if scheme not in SCHEMES:
+            raise ConfigError(f"case '{name}': coupling.scheme: unknown scheme '{scheme}'; "
+                              f"choose one of {sorted(SCHEMES)} or remove the key")
+        data = _merge(data, {"coupling": SCHEMES[scheme]})
     try:
         return CaseConfig.model_validate(data)
     except ValidationError as err:

@@ -60,3 +60,19 @@ def test_cli_refuses_bad_case_before_solvers(tmp_path, capsys):
     assert rc == 2
     assert "fluid.nu" in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
+
+
+def test_a_named_scheme_sets_its_keys():
+    from sedflow.config import SCHEMES
+    data = copy.deepcopy(CAT["case1b"])
+    data["coupling"]["scheme"] = "sedifoam"
+    c = parse_case(data, "case1b").coupling
+    assert (c.model, c.averaging.sample, c.averaging.weights) == ("A", "cell", "trilinear")
+    assert c.averaging.bandwidth[1] == pytest.approx(2 ** 0.5)
+    assert "pressure_gradient" in c.forces
+    for name in SCHEMES:
+        data["coupling"]["scheme"] = name
+        parse_case(data, "case1b")
+    data["coupling"]["scheme"] = "sedifom"
+    with pytest.raises(ConfigError, match="coupling.scheme: unknown scheme 'sedifom'"):
+        parse_case(data, "case1b")
