@@ -51,7 +51,11 @@ cases:
       drag: syamlal_obrien
       model: B
       forces: [buoyancy]
-      averaging: {weights: trilinear, smoothing: diffusion, bandwidth: [4, 2, 4], steps: 3}
+      # = coupling.scheme: sedflow. The drag pair is confined to the grains vertically
+      # (sphere weights, no y smoothing): smoothing a dense bed's drag coefficient
+      # upward put drag in clear fluid and moved the velocity maximum to h*/hf 0.3-0.4.
+      # Other schemes: `--set coupling.scheme=sedifoam` or `=sun_xiao_2016`.
+      averaging: {weights: sphere, smoothing: diffusion, bandwidth: [4, 0, 4], steps: 3}
     output: {particle_interval: 200, progress_interval: 30, vtk_interval: 1000, checkpoint_interval: 2000}
   case1a: {extends: _case1, fluid: {mean_velocity: 0.1171875}}   # Re 375, Ly 32 dp
   case1b: {extends: _case1, fluid: {mean_velocity: 0.234375}}    # Re 750

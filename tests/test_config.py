@@ -76,3 +76,11 @@ def test_a_named_scheme_sets_its_keys():
     data["coupling"]["scheme"] = "sedifom"
     with pytest.raises(ConfigError, match="coupling.scheme: unknown scheme 'sedifom'"):
         parse_case(data, "case1b")
+
+
+def test_case1_defaults_are_the_sedflow_scheme():
+    plain = parse_case(copy.deepcopy(CAT["case1b"]), "case1b").coupling
+    data = copy.deepcopy(CAT["case1b"])
+    data["coupling"]["scheme"] = "sedflow"
+    named = parse_case(data, "case1b").coupling
+    assert plain.model_copy(update={"scheme": "sedflow"}) == named
