@@ -87,9 +87,6 @@ class Coupler:
         if last is None:
             self._grains_received = np.zeros(3)
             return np.zeros_like(p.v)
-        if p.x.shape != last.x.shape:
-            raise DEMError(f"grains were lost: {last.x.shape[0]} -> {p.x.shape[0]} (a grain left the "
-                           f"domain or the DEM became unstable); LIGGGHTS log: {self.dem_log}")
         dx = p.x - last.x
         per = self.periodic
         dx[:, per] -= self.box[per] * np.round(dx[:, per] / self.box[per])
@@ -102,6 +99,9 @@ class Coupler:
 
     def to_mesh(self, p, flow: FluidState):
         """Step 2: the fields for the fluid from the new grain state and the last flow."""
+        if self.last is not None and p.x.shape != self.last.x.shape:
+            raise DEMError(f"grains were lost: {self.last.x.shape[0]} -> {p.x.shape[0]} (a grain left "
+                           f"the domain or the DEM became unstable); LIGGGHTS log: {self.dem_log}")
         d = 2 * p.radius
         W = self.avg.weights(p.x, p.radius)
         at_p = self.sample(W, flow, p)
