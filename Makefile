@@ -7,11 +7,11 @@ PROFILE ?= laptop
 setup:
 	bash scripts/setup.sh
 
-test: setup
-	pytest -q
+test:
+	bash scripts/test.sh
 
-validate: setup
-	snakemake --profile workflow/profiles/$(PROFILE) validate_all
+validate:
+	PROFILE=$(PROFILE) bash scripts/validate.sh
 
 bench: setup
 	snakemake --profile workflow/profiles/$(PROFILE) bench_overhead

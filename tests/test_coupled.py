@@ -171,3 +171,28 @@ def test_unsmoothed_fluid_sampling_keeps_the_momentum_books(tmp_path, sample):
         fluid, parts = h5["momentum/fluid"][1:], h5["momentum/particles"][1:]
     assert np.abs(parts[:, 1]).max() > 1e-8
     np.testing.assert_allclose(fluid, -parts, rtol=0, atol=1e-12 * np.abs(parts).max())
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_a_second_run_on_a_live_folder_is_refused(tmp_path, sig):
+    run = prepare(tmp_path, "settling", coupling={"end_time": 5.0})
+    first = subprocess.Popen([sys.executable, "-m", "sedflow.cli", "run", str(run)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        xdir = run / "fluid" / "exchange"
+        for _ in range(200):                       # until the first run is exchanging
+            if (xdir / "from_fluid.bin").exists():
+                break
+            time.sleep(0.1)
+        with pytest.raises(SolverError, match="in use by another sedflow run"):
+            run_case(run)
+        assert (xdir / "from_fluid.bin").exists() and first.poll() is None   # untouched
+    finally:
+        first.send_signal(sig)                     # SIGTERM or SIGKILL of the supervisor ...
+        first.wait()
+    for _ in range(100):                           # ... ends the child and both solvers
+        left = subprocess.run(["pgrep", "-f", str(run)], capture_output=True, text=True).stdout
+        if not left:
+            break
+        time.sleep(0.1)
+    assert not left, f"processes left running: {left}"

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import fcntl
 import json
 import os
 import signal
@@ -57,6 +58,35 @@ class Progress:
               f"{speed:.3g} sim-s/wall-s  wall {wall:.0f} s  ETA {eta:.0f} s", flush=True)
 
 
+def _exit_on_sigterm(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+def _die_with_parent():
+    """In the coupling child: SIGKILL when the supervisor dies, however it dies (Linux
+    PR_SET_PDEATHSIG); its solvers then see EOF on their pipes and exit."""
+    import ctypes
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)
+
+
+def _lock(path: Path):
+    """An exclusive lock on the run folder, held by whoever has the returned file open."""
+    fh = open(path, "a+")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        fh.seek(0)
+        owner = fh.read().strip() or "?"
+        fh.close()
+        raise SolverError(f"{path.parent.parent} is in use by another sedflow run (pid {owner}); "
+                          "wait for it to end or stop it first") from None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(str(os.getpid()))
+    fh.flush()
+    return fh
+
+
 def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -> dict:
     """Run the coupled simulation of a rendered run folder; returns the timing summary.
 
@@ -68,6 +98,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     cfg = load_case(run_dir / "case.yaml")      # bad input stops here, before any solver
     out = run_dir / "output"
     out.mkdir(exist_ok=True)
+    lock = _lock(out / "run.lock")              # before anything of a live run is touched
     failure = out / "failure.json"
     failure.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "sedflow.coupling.driver", str(run_dir)]
@@ -77,15 +108,21 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     # of the run next to it. A user's own setting wins.
     env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", **os.environ,
            failure_env: str(failure)}
-    child = subprocess.Popen(cmd, start_new_session=True, env=env)
-    try:
-        rc = child.wait()
-    finally:
+    # the child holds the lock too: it outlives a killed parent until it is stopped
+    # SIGTERM (Snakemake, SLURM, kill) ends the run through the cleanup below
+    previous = signal.signal(signal.SIGTERM, _exit_on_sigterm)
+    with lock:
+        child = subprocess.Popen(cmd, start_new_session=True, env=env, pass_fds=(lock.fileno(),),
+                                 preexec_fn=_die_with_parent)
         try:
-            os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
-        except ProcessLookupError:
-            pass
-        remove_exchange_dir(run_dir / "fluid" / "exchange")
+            rc = child.wait()
+        finally:
+            try:
+                os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
+            except ProcessLookupError:
+                pass
+            remove_exchange_dir(run_dir / "fluid" / "exchange")
+            signal.signal(signal.SIGTERM, previous)
     if rc == 0:
         return json.loads((out / "timing.json").read_text())
     if failure.exists():
