@@ -23,19 +23,24 @@ TIMING_KEYS = ("transport", "exchanges", "loop_wall_seconds", "total_wall_second
 def collect_metrics(results_dir: Path) -> list[dict]:
     """One row per metric of every results_dir/<case>/metrics.json: case, metric, value,
     reference, tolerance, unit, pass, kind ('absolute' if the name ends in _abs, else
-    'relative'), report_only."""
+    'relative'), report_only, reduced (the run is shorter than the paper's: its
+    `simulated_time` metric is below the reference)."""
     rows = []
     for f in sorted(Path(results_dir).glob("*/metrics.json")):
-        for name, m in json.loads(f.read_text()).items():
+        metrics = json.loads(f.read_text())
+        t = metrics.get("simulated_time")
+        reduced = bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))
+        for name, m in metrics.items():
             rows.append({"case": f.parent.name, "metric": name, **m,
                          "kind": "absolute" if name.endswith("_abs") else "relative",
-                         "report_only": bool(m.get("report_only", False))})
+                         "report_only": bool(m.get("report_only", False)), "reduced": reduced})
     return rows
 
 
 def shortfalls(rows: list[dict]) -> list[dict]:
-    """The failed metrics that count (report-only metrics are listed, never counted)."""
-    return [r for r in rows if not r["pass"] and not r["report_only"]]
+    """The failed metrics that count: not report-only, and not of a reduced run, which is
+    never held against the paper's numbers as if it were the paper's run."""
+    return [r for r in rows if not r["pass"] and not r["report_only"] and not r["reduced"]]
 
 
 def dpkg_version(package: str) -> str | None:
@@ -114,6 +119,7 @@ def make_report(results_dir: Path, out_html: Path, runs_dir: Path = "runs",
     context = {"generated": datetime.datetime.now().isoformat(timespec="seconds"),
                "results_dir": str(results_dir), "metrics": rows, "failed": shortfalls(rows),
                "n_pass": sum(r["pass"] for r in rows), "figures": figures, "runs": runs,
+               "reduced": sorted({r["case"] for r in rows if r["reduced"]}),
                "versions": software_versions(runs)}
     out_html.parent.mkdir(parents=True, exist_ok=True)
     out_html.write_text(render(context))

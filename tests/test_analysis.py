@@ -303,3 +303,20 @@ def test_clear_fluid_drag_fraction():
     drag = np.array([1.0, 1.0, 0.0, 2.0])
     assert c1.clear_fluid_drag_fraction(y_edges, drag, y, eps) == pytest.approx(0.5)
     assert c1.clear_fluid_drag_fraction(y_edges, np.array([1.0, 1.0, 0.0, 0.0]), y, eps) == 0.0
+
+
+def test_reduced_runs_are_labelled_and_not_counted(tmp_path):
+    from sedflow.analysis.report import collect_metrics, make_report, shortfalls
+    res = tmp_path / "results"
+    for case, t in (("case1b", 0.4), ("case1d", 3.0)):
+        (res / case).mkdir(parents=True)
+        (res / case / "metrics.json").write_text(json.dumps({
+            "simulated_time": {"value": t, "reference": 3.0, "tolerance": 0.01, "unit": "s",
+                               "pass": t >= 2.97},
+            "hf_over_dp": {"value": 20.0, "reference": 15.0, "tolerance": 0.05, "unit": "-",
+                           "pass": False}}))
+    rows = collect_metrics(res)
+    assert {r["case"] for r in rows if r["reduced"]} == {"case1b"}
+    assert [(r["case"], r["metric"]) for r in shortfalls(rows)] == [("case1d", "hf_over_dp")]
+    html = make_report(res, tmp_path / "r.html", runs_dir=tmp_path).read_text()
+    assert "Reduced runs:</b> case1b" in html and "case1b <i>(reduced)</i>" in html
