@@ -196,20 +196,20 @@ def h_star(y: np.ndarray, ux: np.ndarray, ly: float) -> float:
 
 
 def clear_fluid_drag_fraction(y_edges: np.ndarray, drag: np.ndarray, y: np.ndarray,
-                              eps_s: np.ndarray, level: float = 1e-4) -> float:
+                              eps_s: np.ndarray, level: float = 0.0) -> float:
     """Share of the fluid's x-momentum loss to the grains, integral |drag| dy, that lies
     in clear fluid: above the highest height where the grains' exact time-mean solid
-    fraction eps_s(y) reaches `level`. Grains take momentum only where they are, so this
-    is 0 up to round-off for a transfer kernel confined to the spheres."""
+    fraction eps_s(y) exceeds `level` (default: where no grain of any record reached).
+    Grains take momentum only where they are, so this is 0 up to round-off for a
+    transfer kernel confined to the spheres."""
     drag = np.abs(np.asarray(drag, dtype=float))
     if not np.isfinite(drag).all() or drag.sum() == 0:
         return float("nan")
-    occupied = np.nonzero(np.asarray(eps_s) >= level)[0]
+    occupied = np.nonzero(np.asarray(eps_s) > level)[0]
     top = y[occupied[-1]] + 0.5 * (y[1] - y[0]) if occupied.size else y[0]
-    lo, hi = y_edges[:-1], y_edges[1:]
-    share = np.clip((hi - top) / (hi - lo), 0.0, 1.0)       # part of each layer above `top`
+    clear = y_edges[:-1] >= top - 1e-12 * (y_edges[-1] - y_edges[0])   # layers wholly above
     dy = np.diff(y_edges)
-    return float((drag * dy * share).sum() / (drag * dy).sum())
+    return float((drag * dy * clear).sum() / (drag * dy).sum())
 
 
 # ---------------------------------------------------------------- mobile layer
