@@ -1,5 +1,5 @@
 """Copy the small results of finished runs into docs/validation/ (committed, linked from
-the README): each case's metrics.json and timing.json, the report's figures, and a table
+the README): each case's metrics.json, series.h5 and timing.json, the report's figures, and a table
 of every metric. Usage: python scripts/publish_validation.py [results] [runs] [docs/validation]"""
 import json
 import shutil
@@ -17,6 +17,8 @@ def main(results="results", runs="runs", out="docs/validation"):
         dest = out / case
         dest.mkdir(parents=True, exist_ok=True)
         shutil.copy(metrics, dest / "metrics.json")
+        if (metrics.parent / "series.h5").exists():      # small: the figures are made from it
+            shutil.copy(metrics.parent / "series.h5", dest / "series.h5")
         timing = runs / case / "output" / "timing.json"
         wall = ""
         if timing.exists():
