@@ -50,7 +50,9 @@ cases:
       dem_steps_per_exchange: 20
       drag: syamlal_obrien
       model: B
-      forces: [buoyancy]
+      # Saffman lift: the paper (§2.3) holds it important for sediment, and the authors'
+      # Case 1a input has it on (particleLift 1); added mass is off there
+      forces: [buoyancy, lift]
       # = coupling.scheme: sedflow. The drag pair is confined to the grains vertically
       # (sphere weights, no y smoothing): smoothing a dense bed's drag coefficient
       # upward put drag in clear fluid and moved the velocity maximum to h*/hf 0.3-0.4.
