@@ -144,11 +144,12 @@ SCHEMES = {
                                                   "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint"}},
     # the authors' BL24 input (xiaoh/sediFoam): smoothed eps_s, Us and drag with
     # sigma = 1.41, 1.0, 1.41 dp, the fluid velocity of the grain's own cell
-    # (UfSmooth 0), model A with the pressure-gradient force. SediFoam exchanges every
+    # (UfSmooth 0), model A with the pressure-gradient force and lift (particleLift 1;
+    # added mass off, as there). SediFoam exchanges every
     # 20 DEM steps; here the explicit -Vp grad p then grows an odd-even oscillation in a
     # dense bed (grains lost after 80 exchanges at 20 steps and 460 at 10, in the smoke
     # bed), so the scheme sub-steps: 5 DEM steps (and one CFD step) per exchange.
-    "sedifoam": {"model": "A", "forces": ["pressure_gradient", "buoyancy"],
+    "sedifoam": {"model": "A", "forces": ["pressure_gradient", "buoyancy", "lift"],
                  "dem_steps_per_exchange": 5,
                  "averaging": {"weights": "trilinear", "smoothing": "diffusion",
                                "bandwidth": [2.0, 1.4142135623730951, 2.0], "steps": 3,
