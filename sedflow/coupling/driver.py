@@ -45,14 +45,17 @@ class Progress:
     def __init__(self, name: str, t_end: float, interval: float):
         self.name, self.t_end, self.interval = name, t_end, interval
         self.t0 = self.last = time.monotonic()
+        self.t_sim0 = None       # where this run (maybe resumed) started
 
     def update(self, t_sim: float, k: int, n: int, force: bool = False) -> None:
         now = time.monotonic()
+        if self.t_sim0 is None:
+            self.t_sim0 = t_sim
         if not force and now - self.last < self.interval:
             return
         self.last = now
         wall = now - self.t0
-        speed = t_sim / wall if wall > 0 else 0.0
+        speed = (t_sim - self.t_sim0) / wall if wall > 0 else 0.0
         eta = (self.t_end - t_sim) / speed if speed > 0 else float("inf")
         print(f"[{self.name}] t = {t_sim:.4f}/{self.t_end:g} s  exchange {k}/{n}  "
               f"{speed:.3g} sim-s/wall-s  wall {wall:.0f} s  ETA {eta:.0f} s", flush=True)
@@ -179,6 +182,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             rec.write(0, p, forces, (np.zeros(3), np.zeros(3)))
             frec.write(0, p.time, coupler.eps_s, flow, fields)
             vtk.write(0, p, flow, coupler.eps_s)
+        progress.t_sim0 = p.time
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
         for k in range(k0 + 1, n_x + 1):
             dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
