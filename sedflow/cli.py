@@ -52,6 +52,12 @@ def _case1(a):
     print((Path(a.out_dir) / "metrics.json").read_text())
 
 
+def _dunes(a):
+    from sedflow.analysis.dunes import write_dunes
+    m = write_dunes(Path(a.run_dir), Path(a.out_dir), a.kind, a.reduced)
+    print(json.dumps(m, indent=2))
+
+
 def _report(a):
     from sedflow.analysis.figures import make_figures
     from sedflow.analysis.report import make_report
@@ -105,6 +111,14 @@ def main(argv=None) -> int:
     p.add_argument("run_dir")
     p.add_argument("out_dir")
     p.set_defaults(func=_case1)
+    p = sub.add_parser("dune-metrics", help="bed forms: h(x, t), height, wavelength, migration")
+    p.add_argument("run_dir")
+    p.add_argument("out_dir")
+    p.add_argument("--kind", choices=["small_dune", "vortex_dune"], default="small_dune",
+                   help="which Table 3 row to compare with")
+    p.add_argument("--reduced", action="store_true",
+                   help="a reduced (laptop) run: metrics reported, not held against Table 3")
+    p.set_defaults(func=_dunes)
     p = sub.add_parser("report", help="figures and the self-contained HTML report")
     p.add_argument("results")
     p.add_argument("out")

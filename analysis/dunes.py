@@ -1,0 +1,180 @@
+"""Bed forms (Sun & Xiao 2016 §4.3, Table 3, Fig. 7; Kidanemariam & Uhlmann 2014a, 2017).
+
+From the grains of each record:
+- the span-averaged solid fraction eps_s(x, y) on an (nx, ny) grid, by the coupler's own
+  `sphere` weights (each grain's exact volume per layer in y, linear in x), so the bed the
+  analysis sees is the bed the fluid saw;
+- the interface h(x, t): per column, the topmost height where eps_s crosses 0.1;
+  h'(x, t) = h - its mean over x;
+- amplitude: sqrt(2) rms(h') and crest-to-trough (max - min), averaged over the window;
+- wavelength: the dominant wavelength of the spectrum of h' (the box is periodic, so
+  only Lx/n can occur), and twice the lag of the first minimum of the two-point
+  correlation of h';
+- migration speed: the shift of the peak of the cross-correlation of h' between records
+  a fixed lag apart (sub-bin, by a parabola through the peak), over that lag.
+Heights and lengths are reported over dp, the speed over ub.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from sedflow.analysis.case1 import crossing_height, steady_mask
+from sedflow.analysis.metrics import metric
+from sedflow.coupling.averaging import Averaging
+from sedflow.coupling.mesh import Grid
+
+LEVEL = 0.10   # interface: span-averaged eps_s = 0.1 (K&U 2014a)
+
+# Sun & Xiao (2016) Table 3: CFD-DEM height (dp), wavelength (dp), migration (ub)
+TABLE3 = {
+    "small_dune": {"height": 2.0, "wavelength": 156.0, "celerity": 0.004},
+    "vortex_dune": {"height": 7.0, "wavelength": 156.0, "celerity": 0.016},
+}
+
+
+def column_grid(lx: float, ly: float, lz: float, nx: int, ny: int) -> Grid:
+    """A (nx, ny, 1) rectilinear grid, periodic in x and z, for span-averaged fields."""
+    ex, ey = np.linspace(0, lx, nx + 1), np.linspace(0, ly, ny + 1)
+    cx, cy = 0.5 * (ex[1:] + ex[:-1]), 0.5 * (ey[1:] + ey[:-1])
+    Y, X = np.meshgrid(cy, cx, indexing="ij")
+    centres = np.stack([X.ravel(), Y.ravel(), np.full(X.size, lz / 2)], axis=1)
+    volume = np.full(X.size, (lx / nx) * (ly / ny) * lz)
+    return Grid.from_cells(centres, volume, (0, 0, 0), (lx, ly, lz), (True, False, True))
+
+
+def solid_fraction_xy(x: np.ndarray, r: np.ndarray, grid: Grid) -> np.ndarray:
+    """eps_s (nx, ny) of spheres at x (n, 3), radii r, span-averaged over z."""
+    avg = Averaging(grid, "sphere")
+    eps = avg.deposit(avg.weights(x, r), (4 / 3 * np.pi * r ** 3)[:, None])[:, 0]
+    return eps[grid.cell_id[:, :, 0]]
+
+
+def interface(eps_xy: np.ndarray, y: np.ndarray, level: float = LEVEL) -> np.ndarray:
+    """h(x): per column, the topmost height where eps_s falls through `level`."""
+    return np.array([crossing_height(y, col, level) for col in eps_xy])
+
+
+def amplitude(hp: np.ndarray) -> tuple[float, float]:
+    """(sqrt(2) rms, crest-to-trough) of one profile h'(x)."""
+    return float(np.sqrt(2.0) * np.sqrt(np.mean(hp ** 2))), float(hp.max() - hp.min())
+
+
+def wavelengths(hp: np.ndarray, lx: float) -> tuple[float, float]:
+    """(dominant spectral wavelength, twice the first-minimum lag of the two-point
+    correlation) of profiles hp (m, nx), averaged over the m records."""
+    nx = hp.shape[1]
+    power = (np.abs(np.fft.rfft(hp, axis=1)) ** 2).mean(axis=0)
+    k = int(np.argmax(power[1:]) + 1)
+    corr = np.mean([np.fft.irfft(np.abs(np.fft.rfft(h)) ** 2, n=nx) for h in hp], axis=0)
+    half = corr[: nx // 2 + 1]
+    dips = np.nonzero((half[1:-1] < half[:-2]) & (half[1:-1] <= half[2:]))[0]
+    lag = (dips[0] + 1) if dips.size else nx // 2
+    return lx / k, 2 * lag * lx / nx
+
+
+def peak_shift(a: np.ndarray, b: np.ndarray) -> float:
+    """Shift s (in bins, -nx/2..nx/2) with b(x) ~ a(x - s), from the periodic
+    cross-correlation, refined by a parabola through its peak."""
+    nx = a.size
+    c = np.fft.irfft(np.conj(np.fft.rfft(a)) * np.fft.rfft(b), n=nx)
+    j = int(np.argmax(c))
+    l, m, r = c[(j - 1) % nx], c[j], c[(j + 1) % nx]
+    den = l - 2 * m + r
+    s = j + (0.5 * (l - r) / den if den != 0 else 0.0)
+    return (s + nx / 2) % nx - nx / 2
+
+
+def celerity(hp: np.ndarray, t: np.ndarray, lx: float, wavelength: float, lag: int = 1) -> float:
+    """Mean migration speed (m/s) of profiles hp (m, nx) at times t, from records `lag`
+    apart. A pattern of wavelength L repeats every L, so a shift is only known modulo L:
+    it is taken in [-L/2, L/2) (records must be closer than half a wavelength of travel)."""
+    dx = lx / hp.shape[1]
+    period = wavelength / dx
+    shifts = [(peak_shift(hp[i], hp[i + lag]) + period / 2) % period - period / 2
+              for i in range(len(t) - lag)]
+    speeds = [s * dx / (t[i + lag] - t[i]) for i, s in enumerate(shifts)]
+    return float(np.mean(speeds)) if speeds else float("nan")
+
+
+def analyse_dunes(x: np.ndarray, t: np.ndarray, r: np.ndarray, size, dp: float,
+                  nx: int | None = None, ny: int | None = None, t_start: float | None = None) -> dict:
+    """Bed-form measures from grain records x (m, n, 3) at times t (m,): the profiles,
+    and scalars in SI. Bins: nx = Lx/(2 dp), ny = Ly/(dp/5) unless given."""
+    lx, ly, lz = size
+    nx = nx or max(4, int(round(lx / (2 * dp))))
+    ny = ny or max(10, int(round(ly / (dp / 5))))
+    grid = column_grid(lx, ly, lz, nx, ny)
+    y = 0.5 * (grid.edges[1][1:] + grid.edges[1][:-1])
+    h = np.array([interface(solid_fraction_xy(xk, r, grid), y) for xk in x])
+    hp = h - h.mean(axis=1, keepdims=True)
+    sel = steady_mask(t, t_start)
+    amps = np.array([amplitude(p) for p in hp[sel]])
+    lam_spec, lam_corr = wavelengths(hp[sel], lx)
+    return {"x": 0.5 * (grid.edges[0][1:] + grid.edges[0][:-1]), "time": t, "h": h,
+            "scalars": {"dp": dp, "Lx": lx, "t_start": float(t[sel][0]),
+                        "amplitude_rms": float(amps[:, 0].mean()),
+                        "crest_to_trough": float(amps[:, 1].mean()),
+                        "wavelength_spectrum": lam_spec, "wavelength_correlation": lam_corr,
+                        "celerity": celerity(hp[sel], t[sel], lx, lam_spec),
+                        "mean_height": float(h[sel].mean())}}
+
+
+def dune_metrics(s: dict, ub: float, reference: dict, reduced: bool) -> dict:
+    """Table 3 metrics (height, wavelength, migration speed) of `analyse_dunes` scalars.
+    A reduced run is compared for the record only (report_only)."""
+    dp = s["dp"]
+    only = {"report_only": True} if reduced else {}
+    return {
+        "dune_height_over_dp": metric(s["amplitude_rms"] / dp, reference["height"], 0.5, "-",
+                                      crest_to_trough=s["crest_to_trough"] / dp, **only),
+        "wavelength_over_dp": metric(s["wavelength_spectrum"] / dp, reference["wavelength"], 0.25, "-",
+                                     correlation=s["wavelength_correlation"] / dp, **only),
+        "celerity_over_ub": metric(s["celerity"] / ub, reference["celerity"], 1.0, "-", **only),
+    }
+
+
+def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
+                t_start: float | None = None) -> dict:
+    """Analyse run_dir/output/particles.h5 (every grain, the frozen ones are bed too);
+    write out_dir/metrics.json and dunes.h5 (x, time, h and the scalars)."""
+    import yaml
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    c = yaml.safe_load((run_dir / "case.yaml").read_text())
+    with h5py.File(run_dir / "output" / "particles.h5") as f:
+        t, x, r = f["time"][:], f["x"][:], f["radius"][:]
+    a = analyse_dunes(x, t, r, c["domain"]["size"], c["particles"]["diameter"], t_start=t_start)
+    m = dune_metrics(a["scalars"], c["fluid"]["mean_velocity"], TABLE3[kind], reduced)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with h5py.File(out_dir / "dunes.h5", "w") as f:
+        for name in ("x", "time", "h"):
+            f[name] = a[name]
+        for k, v in a["scalars"].items():
+            f.attrs[k] = v
+    (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    return m
+
+
+def space_time_figure(h5_path: Path, out_png: Path) -> Path:
+    """Fig. 7: h'(x, t)/dp as a space-time plot, from a dunes.h5."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    with h5py.File(h5_path) as f:
+        x, t, h, dp = f["x"][:], f["time"][:], f["h"][:], float(f.attrs["dp"])
+    hp = (h - h.mean(axis=1, keepdims=True)) / dp
+    fig, ax = plt.subplots(figsize=(5, 4))
+    lim = max(np.abs(hp).max(), 1e-9)
+    im = ax.pcolormesh(x / dp, t, hp, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="nearest")
+    fig.colorbar(im, ax=ax, label=r"$h'/d_p$")
+    ax.set_xlabel(r"$x/d_p$")
+    ax.set_ylabel("t (s)")
+    fig.tight_layout()
+    out_png = Path(out_png)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out_png, dpi=150)
+    plt.close(fig)
+    return out_png
