@@ -39,17 +39,14 @@ def _sphere_fraction(h: np.ndarray, r: np.ndarray) -> np.ndarray:
 def _sphere_layers(edges: np.ndarray, y: np.ndarray, r: np.ndarray, m: int):
     """Cell layers (n, m) crossed by each sphere and its volume share in each: layer j
     spans edges[j]..edges[j+1]; the bottom and top layers also take what lies past the
-    walls. Layers past the sphere's top get weight 0."""
+    walls. Layers past the sphere's top (or the top wall) get weight 0."""
     ny = edges.size - 1
     lo = np.clip(np.searchsorted(edges, y - r, side="right") - 1, 0, ny - 1)
-    j = lo[:, None] + np.arange(m)[None, :]
-    inside = j <= ny - 1
-    j = np.minimum(j, ny - 1)
-    below = np.where(j == 0, -np.inf, edges[j])
-    above = np.where(j == ny - 1, np.inf, edges[j + 1])
-    base = (y - r)[:, None]
-    w = _sphere_fraction(above - base, r[:, None]) - _sphere_fraction(below - base, r[:, None])
-    return j, np.where(inside, w, 0.0)
+    k = lo[:, None] + np.arange(m + 1)[None, :]          # the m + 1 bounding edges
+    bounds = np.where(k >= ny, np.inf, edges[np.minimum(k, ny)])
+    bounds[:, 0] = -np.inf                               # all below goes to the first layer
+    w = np.diff(_sphere_fraction(bounds - (y - r)[:, None], r[:, None]), axis=1)
+    return np.minimum(k[:, :-1], ny - 1), w
 
 
 def _axis_weights(grid: Grid, x: np.ndarray, ax: int):
@@ -76,8 +73,17 @@ class Averaging:
         self.grid, self.kind = grid, kind
         self.smooth = None
         if bandwidth is not None:
-            self.smooth = [AxisDiffusion(grid.edges[a], grid.periodic[a], bandwidth[a] ** 2 / 4, steps)
-                           if bandwidth[a] > 0 else None for a in range(3)]
+            ops = [AxisDiffusion(grid.edges[a], grid.periodic[a], bandwidth[a] ** 2 / 4, steps).op
+                   if bandwidth[a] > 0 else np.eye(grid.edges[a].size - 1) for a in range(3)]
+            # The per-axis operators act on different axes, so they commute, and each is
+            # self-adjoint in the cell-width inner product: deposit and sampling apply the
+            # same S. x and z go as one Kronecker product over each (x, z) plane of
+            # cells (cell_id order), y as one product over the columns: two matrix
+            # products per field instead of three tensordots.
+            self._planes = grid.cell_id.transpose(1, 0, 2).reshape(grid.cell_id.shape[1], -1)
+            self._Sxz = np.kron(ops[0], ops[2])
+            self._Sy = None if bandwidth[1] <= 0 else ops[1]
+            self.smooth = True
 
     # --- particle weights -------------------------------------------------------------
     def weights(self, x: np.ndarray, radius: np.ndarray | None = None) -> sp.csr_matrix:
@@ -112,24 +118,23 @@ class Averaging:
                              shape=(n, g.ncells))
 
     # --- the adjoint pair ---------------------------------------------------------------
-    def _apply(self, field: np.ndarray, axes) -> np.ndarray:
-        """Apply the per-axis smoothing operators, in the given axis order."""
-        ids = self.grid.cell_id
-        f = field[ids]                         # (nx, ny, nz, k) in grid order
-        for a in (a for a in axes if self.smooth[a] is not None):
-            f = np.moveaxis(np.tensordot(self.smooth[a].op, f, axes=(1, a)), 0, a)
+    def _apply(self, field: np.ndarray) -> np.ndarray:
+        """The smoothing S on cell fields (ncells, k)."""
+        f = np.matmul(self._Sxz, field[self._planes])     # (ny, nx nz, k), each plane
+        if self._Sy is not None:
+            f = np.tensordot(self._Sy, f, axes=(1, 0))
         out = np.empty_like(field)
-        out[ids] = f
+        out[self._planes] = f
         return out
 
     def deposit(self, W: sp.csr_matrix, q: np.ndarray) -> np.ndarray:
         """Per-particle extensive quantities q (n, k) -> intensive cell fields (ncells, k)."""
         phi = np.asarray(W.T @ q) / self.grid.volume[:, None]
-        return phi if self.smooth is None else self._apply(phi, (0, 1, 2))
+        return phi if self.smooth is None else self._apply(phi)
 
     def sample(self, W: sp.csr_matrix, field: np.ndarray) -> np.ndarray:
         """Cell fields (ncells, k) -> values at the particles (n, k), adjoint of deposit."""
-        f = field if self.smooth is None else self._apply(field, (2, 1, 0))
+        f = field if self.smooth is None else self._apply(field)
         return np.asarray(W @ f)
 
 
