@@ -9,7 +9,6 @@ from pathlib import Path
 
 def main(results="results", runs="runs", out="docs/validation"):
     results, runs, out = Path(results), Path(runs), Path(out)
-    rows = []
     for metrics in sorted(results.glob("*/metrics.json")):
         case = metrics.parent.name
         if case.endswith("_smoke"):
@@ -20,10 +19,13 @@ def main(results="results", runs="runs", out="docs/validation"):
         if (metrics.parent / "series.h5").exists():      # small: the figures are made from it
             shutil.copy(metrics.parent / "series.h5", dest / "series.h5")
         timing = runs / case / "output" / "timing.json"
-        wall = ""
         if timing.exists():
             shutil.copy(timing, dest / "timing.json")
-            wall = f"{json.loads(timing.read_text())['total_wall_seconds']:.0f}"
+    # the table covers everything published so far, not only this call's results
+    rows = []
+    for metrics in sorted(out.glob("*/metrics.json")):
+        case, timing = metrics.parent.name, metrics.parent / "timing.json"
+        wall = f"{json.loads(timing.read_text())['total_wall_seconds']:.0f}" if timing.exists() else ""
         for name, m in json.loads(metrics.read_text()).items():
             rows.append(f"| {case} | {name} | {m['value']:.4g} | {m['reference']:.4g} | "
                         f"{m['tolerance']:g} | {m['unit']} | {'pass' if m['pass'] else '**FAIL**'} | {wall} |")
