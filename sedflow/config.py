@@ -144,13 +144,13 @@ SCHEMES = {
                                                   "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint"}},
     # the authors' BL24 input (xiaoh/sediFoam): smoothed eps_s, Us and drag with
     # sigma = 1.41, 1.0, 1.41 dp, the fluid velocity of the grain's own cell
-    # (UfSmooth 0), model A with the pressure-gradient force and lift (particleLift 1;
-    # added mass off, as there). SediFoam exchanges every
-    # 20 DEM steps; here the explicit -Vp grad p then grows an odd-even oscillation in a
-    # dense bed (grains lost after 80 exchanges at 20 steps and 460 at 10, in the smoke
-    # bed), so the scheme sub-steps: 5 DEM steps (and one CFD step) per exchange.
+    # (UfSmooth 0), the fluid's drag all explicit, model A with the pressure-gradient
+    # force and lift (particleLift 1; added mass off, as there), 20 DEM steps per
+    # exchange. Model A with an implicit fluid drag grows an odd-even oscillation in a
+    # dense bed (smoke bed: grains lost after 80 exchanges at 20 steps, 460 at 10; stable
+    # at 5); with the explicit drag it ran 580 exchanges at 20 steps without growth.
     "sedifoam": {"model": "A", "forces": ["pressure_gradient", "buoyancy", "lift"],
-                 "dem_steps_per_exchange": 5,
+                 "fluid_drag": "explicit",
                  "averaging": {"weights": "trilinear", "smoothing": "diffusion",
                                "bandwidth": [2.0, 1.4142135623730951, 2.0], "steps": 3,
                                "sample": "cell"}},
@@ -169,6 +169,9 @@ class Coupling(_Strict):
     drag: str = "schiller_naumann"
     forces: list[str] = ["pressure_gradient", "buoyancy"]
     averaging: Averaging = Averaging()
+    # implicit: the fluid carries Ksl (Us - U) with its new U; explicit: the fluid gets
+    # the grains' drag K (v - u) of the last flow as a smoothed force, Ksl = 0 (SediFoam)
+    fluid_drag: Literal["implicit", "explicit"] = "implicit"
     eps_s_max: float = Field(0.65, gt=0, lt=1, description="cap on the solid fraction seen by the fluid")
     timeout: float = Field(600.0, gt=0, description="seconds either solver may take for one exchange")
 

@@ -158,13 +158,16 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
         np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=2e-3 * 5e-4)
 
 
-@pytest.mark.parametrize("sample", ["cell", "trilinear"])
-def test_unsmoothed_fluid_sampling_keeps_the_momentum_books(tmp_path, sample):
+@pytest.mark.parametrize("sample, fluid_drag", [("cell", "implicit"), ("trilinear", "implicit"),
+                                                ("cell", "explicit"), ("adjoint", "explicit")])
+def test_unsmoothed_fluid_sampling_keeps_the_momentum_books(tmp_path, sample, fluid_drag):
     # grains driven toward their cell's U (SediFoam's UfSmooth 0) while the fluid pairs
-    # the adjoint of the smoothed deposit: the difference goes to the fluid next step
+    # the adjoint of the smoothed deposit, or the fluid's drag all explicit with the old
+    # flow: the difference goes to the fluid next step
     run = prepare(tmp_path, "cloud", coupling={
-        "end_time": 0.02, "averaging": {"weights": "sphere", "smoothing": "diffusion",
-                                        "bandwidth": [2.0, 1.0, 2.0], "sample": sample}},
+        "end_time": 0.02, "fluid_drag": fluid_drag,
+        "averaging": {"weights": "sphere", "smoothing": "diffusion",
+                      "bandwidth": [2.0, 1.0, 2.0], "sample": sample}},
         output={"particle_interval": 1})
     run_case(run)
     with h5py.File(run / "output/particles.h5") as h5:

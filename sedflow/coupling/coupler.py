@@ -55,7 +55,7 @@ class Coupler:
         self.dt = cfg.exchange_interval
         self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
         self.last: Forces | None = None      # forces of the interval just run
-        self._W = self._Ws = self._K = self._explicit = self._to_fluid = None
+        self._W = self._Ws = self._K = self._explicit = self._to_fluid = self._u_paired = None
         self._fluid_paired = np.zeros(3)     # fluid's momentum paired with the next interval
         self._correction = np.zeros(3)
         self._grains_received = np.zeros(3)
@@ -126,6 +126,12 @@ class Coupler:
         # sum(K v), so the difference goes into Fexp, with minus the explicit forces.
         Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
         Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
+        self._u_paired = None
+        if self.cfg.coupling.fluid_drag == "explicit":
+            # the drag of the flow the grains see now, K (v - u), all explicit
+            Fexp += Ksl[:, None] * Us - self.avg.deposit(W, K[:, None] * at_p.U)
+            Ksl = np.zeros_like(Ksl)
+            self._u_paired = at_p.U
         self.eps_s = eps_s
         self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
         return CouplingFields(eps_s, Us, Ksl, Fexp)
@@ -133,7 +139,8 @@ class Coupler:
     def particle_forces(self, p, flow: FluidState) -> Forces:
         """Steps 4-5: drag toward the new fluid velocity (as configured: the adjoint of
         the deposit, or an unsmoothed sample), with the K the fluid used implicitly."""
-        u_adj = self.avg.sample(self._W, flow.U)
+        # what the fluid paired its drag with: the new U (implicit) or the old (explicit)
+        u_adj = self.avg.sample(self._W, flow.U) if self._u_paired is None else self._u_paired
         u = u_adj if self.sampler is None else self._at_grains(flow.U)
         self.last = Forces(self._K, u, u_adj, p.v, p.x, self._explicit, self._to_fluid)
         return self.last
