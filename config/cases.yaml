@@ -67,6 +67,13 @@ cases:
   case1f: {extends: _case1, domain: {size: [0.016, 0.014, 0.008]}, fluid: {mean_velocity: 0.1785714}}  # Re 500
   case1g: {extends: _case1, domain: {size: [0.016, 0.012, 0.008]}, fluid: {mean_velocity: 0.075}}      # Re 180, Ly 24 dp
 
+  # Case 1a "as SediFoam": the authors' BL24 scheme (one key) on their graded mesh,
+  # 20 cells over 0-8 mm shrinking 10x towards the bed, 40 + 40 uniform above.
+  case1a_sedifoam:
+    extends: case1a
+    domain: {grading_y: [[0.5, 0.2, 0.1], [0.25, 0.4, 1.0], [0.25, 0.4, 1.0]]}
+    coupling: {scheme: sedifoam}
+
   # A tiny Case 1 for CI: a few hundred grains, a few hundred exchanges, whole pipeline.
   case1a_smoke:
     extends: case1a
