@@ -7,11 +7,14 @@ key is checked here, before any solver starts; a bad entry gives a one-line
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
-from typing import Literal
+
+import numpy as np
+from typing import Annotated, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from sedflow.contact import ContactModel
 
@@ -21,7 +24,18 @@ class ConfigError(ValueError):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_numbers(cls, v, info):
+        # YAML's true/false would otherwise pass as 1/0 for a number
+        ann = str(cls.model_fields[info.field_name].annotation)
+        if isinstance(v, bool) and "bool" not in ann:
+            raise ValueError(f"got {v!r}, a boolean, where a number or name is expected")
+        if isinstance(v, (list, tuple)) and "bool" not in ann and any(isinstance(x, bool) for x in v):
+            raise ValueError(f"got {list(v)!r}: a boolean where a number is expected")
+        return v
 
 
 class Domain(_Strict):
@@ -37,13 +51,18 @@ class Domain(_Strict):
             raise ValueError("size must be > 0 and cells >= 1")
         if self.periodic[1]:
             raise ValueError("periodic[1] (y) must be false: y is bounded by walls")
+        g = np.array(self.grading_y, dtype=float).reshape(-1, 3)
+        if (g <= 0).any() or abs(g[:, 0].sum() - 1) > 1e-6 or abs(g[:, 1].sum() - 1) > 1e-6:
+            raise ValueError(f"grading_y: each part is (fraction of Ly, fraction of Ny, expansion "
+                             f"ratio), all > 0, the fractions each summing to 1 (got sums "
+                             f"{g[:, 0].sum():g} and {g[:, 1].sum():g})")
         return self
 
 
 class Fluid(_Strict):
     nu: float = Field(gt=0, description="kinematic viscosity, m^2/s")
     rho: float = Field(gt=0, description="density, kg/m^3")
-    timestep: float | Literal["auto"] = Field("auto", description="CFD time step, s; auto: one per exchange")
+    timestep: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description="CFD time step, s; auto: one per exchange")
     turbulence: Literal["laminar", "LES"] = "laminar"
     mean_velocity: float | None = Field(None, description="bulk velocity in x held by meanVelocityForce, m/s")
     top: Literal["wall", "slip"] = "wall"
@@ -107,7 +126,7 @@ class Contact(_Strict):
 
 
 class DEM(_Strict):
-    timestep: float | Literal["auto"] = Field("auto", description="DEM time step, s; auto: contact time / 50")
+    timestep: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description="DEM time step, s; auto: contact time / 50")
     transport: Literal["library", "files"] = "library"
 
 
@@ -266,7 +285,80 @@ class CaseConfig(_Strict):
             if name not in forces.FORCES:
                 raise ValueError(f"coupling.forces: unknown force '{name}'; "
                                  f"choose from {sorted(forces.FORCES)}")
+        _check_fits(self)
         return self
+
+
+def _memory_bytes() -> float:
+    """The machine's memory (MemTotal), or inf where /proc/meminfo cannot be read."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal:"):
+                return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return math.inf
+
+
+# rough per-item memory of a run (LIGGGHTS atom + neighbour list + Python state;
+# OpenFOAM fields), for refusing cases that cannot fit before anything starts
+BYTES_PER_GRAIN, BYTES_PER_CELL = 4e3, 4e3
+RANDOM_PACKING_MAX = 0.35     # random insertion (insert/pack) reaches about this
+
+
+def _check_fits(cfg: "CaseConfig") -> None:
+    """Plausibility of the geometry, the time steps and the size, before any solver."""
+    d, L, n = cfg.particles.diameter, cfg.domain.size, cfg.domain.cells
+    pl, count = cfg.particles.placement, cfg.particles.count
+    if not any(cfg.gravity):
+        raise ValueError("gravity: must not be zero (the bed settles and Ga is defined by it)")
+    if d >= min(L):
+        raise ValueError(f"particles.diameter: {d:g} m does not fit the domain {list(L)}; "
+                         "use a smaller grain or a larger domain.size")
+    if pl.kind == "single":
+        if count != 1:
+            raise ValueError(f"particles.count: placement 'single' makes one grain, not {count}; set count: 1")
+        if not all(0 <= pl.position[a] <= L[a] for a in range(3)):
+            raise ValueError(f"particles.placement.position: {list(pl.position)} is outside the domain {list(L)}")
+    if pl.region is not None:
+        r = pl.region
+        for a, name in enumerate("xyz"):
+            lo, hi = r[2 * a], r[2 * a + 1]
+            top = math.inf if (a == 1 and pl.kind == "bed") else L[a]   # a bed settles from above
+            if not (0 <= lo < hi <= top + 1e-12 * L[a]):
+                raise ValueError(f"particles.placement.region: {name} from {lo:g} to {hi:g} must be "
+                                 f"increasing and inside the domain (0 to {L[a]:g})")
+        if pl.kind in ("random", "bed"):
+            fill = count * math.pi / 6 * d ** 3 / ((r[1] - r[0]) * (r[3] - r[2]) * (r[5] - r[4]))
+            if fill > RANDOM_PACKING_MAX:
+                raise ValueError(f"particles.count: {count} grains fill {fill:.2f} of the region, "
+                                 f"random insertion reaches about {RANDOM_PACKING_MAX}; enlarge "
+                                 "particles.placement.region or lower the count")
+    if pl.kind == "lattice" and pl.spacing < d:
+        raise ValueError(f"particles.placement.spacing: {pl.spacing:g} m is below the diameter "
+                         f"{d:g} m: the lattice grains would overlap")
+    av = cfg.coupling.averaging
+    if av.smoothing == "diffusion":
+        for a, name in enumerate("xyz"):
+            if av.bandwidth[a] * d > L[a]:
+                raise ValueError(f"coupling.averaging.bandwidth: {av.bandwidth[a]:g} dp along {name} "
+                                 f"is wider than the domain ({L[a] / d:.3g} dp); use at most that")
+    if cfg.fluid.write_interval < cfg.cfd_dt * (1 - 1e-9):
+        raise ValueError(f"fluid.write_interval: {cfg.fluid.write_interval:g} s is below the CFD step "
+                         f"({cfg.cfd_dt:g} s); use a multiple of it")
+    if cfg.fluid.mean_velocity:
+        # a channel's peak is ~1.5x its bulk velocity over the fluid layer, which the bed
+        # can halve: 3 |ub| as the velocity scale
+        courant = 3 * abs(cfg.fluid.mean_velocity) * cfg.cfd_dt / (L[0] / n[0])
+        if courant > 1:
+            raise ValueError(f"fluid.timestep: the Courant number in x is about {courant:.2g} "
+                             f"(3 x mean_velocity x step / cell width); keep it below 1 with a step "
+                             f"of at most {cfg.cfd_dt / courant:.3g} s (or fewer DEM steps per exchange)")
+    need = count * BYTES_PER_GRAIN + math.prod(n) * BYTES_PER_CELL
+    have = _memory_bytes()
+    if need > 0.8 * have:
+        raise ValueError(f"particles.count / domain.cells: the run needs about {need / 2**30:.3g} GiB, "
+                         f"more than 80 % of this machine's {have / 2**30:.3g} GiB; make the case smaller")
 
 
 def _format(err: ValidationError, name: str) -> str:
@@ -279,6 +371,11 @@ def _format(err: ValidationError, name: str) -> str:
         msg = "unknown key; remove it or check its spelling"
     elif "input" in e and e["type"] not in ("value_error",):
         msg = f"{msg} (got {e['input']!r})"
+    # a model-level check names its own key first ("bandwidth: ..."): join it to the path
+    named = re.match(r"^([A-Za-z_][\w.]*): (.*)$", msg)
+    if named and e["type"] == "value_error":
+        key = named.group(1) if key == "(case)" else f"{key}.{named.group(1)}"
+        msg = named.group(2)
     more = f" (+{len(err.errors()) - 1} more)" if len(err.errors()) > 1 else ""
     return f"case '{name}': {key}: {msg}{more}"
 
@@ -298,13 +395,47 @@ def parse_case(data: dict, name: str | None = None) -> CaseConfig:
         raise ConfigError(_format(err, name)) from None
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML where a key given twice in one mapping is an error, not a silent override."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"key '{key}' appears twice in one mapping", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def read_yaml(path: Path):
+    """A YAML file, with any error (syntax, tab, duplicate key, not text) as one line."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.load(fh, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
+        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise ConfigError(f"{path}:{where}: YAML error: {problem}; fix the file there") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text (UTF-8) file; give a YAML case catalogue") from None
+
+
 def load_catalogue(path: Path) -> dict[str, dict]:
-    with open(path) as fh:
-        doc = yaml.safe_load(fh) or {}
+    doc = read_yaml(path) or {}
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{path}: the catalogue must be a mapping with keys 'defaults' and 'cases'")
     cases = doc.get("cases")
     if not isinstance(cases, dict):
         raise ConfigError(f"{path}: top-level key 'cases' must map case names to settings")
     defaults = doc.get("defaults", {})
+    if not isinstance(defaults, dict):
+        raise ConfigError(f"{path}: 'defaults' must be a mapping of settings, not {type(defaults).__name__}")
+    for name, entry in cases.items():
+        if entry is not None and not isinstance(entry, dict):
+            raise ConfigError(f"{path}: case '{name}' must be a mapping of settings")
 
     def resolve(name, seen=()):
         # `extends: other` starts a case from another one (deep merge), so a series is
@@ -335,5 +466,7 @@ def load_case(path: Path, name: str | None = None, overrides: dict | None = None
         if name not in cat:
             raise ConfigError(f"{path}: no case '{name}'; known cases: {', '.join(sorted(cat))}")
         return parse_case(_merge(cat[name], overrides or {}), name)
-    with open(path) as fh:
-        return parse_case(yaml.safe_load(fh))
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: a case file must be a mapping of settings")
+    return parse_case(data)

@@ -38,7 +38,7 @@ def test_catalogue_cases_parse():
     ({"domain__cells": [8, 24]}, "domain.cells"),
     ({"particles__colour": "red"}, "particles.colour"),
     ({"coupling__averaging__weights": "spheres"}, "coupling.averaging.weights"),
-    ({"coupling__averaging__bandwidth": [4, -1, 4]}, "coupling.averaging: bandwidth"),
+    ({"coupling__averaging__bandwidth": [4, -1, 4]}, "coupling.averaging.bandwidth"),
 ])
 def test_bad_input_names_the_key(changes, key):
     with pytest.raises(ConfigError) as err:
