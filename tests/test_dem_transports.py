@@ -212,3 +212,14 @@ def test_files_state_after_extra_run(tmp_path):
         t.advance(13)
         assert t.state().step == s0.step + 20
         assert not list(wd.glob("dem_*.bin"))  # snapshots are deleted once read
+
+
+def test_last_words_of_an_openfoam_log(tmp_path):
+    from sedflow.coupling.exchange import last_words
+    log = tmp_path / "log"
+    log.write_text("Time = 0.001\n\nsmoothSolver ...\nTime = 0.0012\n\n#0  Foam::error::printStack\n"
+                   "#1  Foam::sigFpe::sigHandler(int) at ??:?\n")
+    assert last_words(log).startswith("floating-point exception at Time = 0.0012")
+    log.write_text("Time = 0.5\n--> FOAM FATAL ERROR: \n\n    Unknown coupling command 'x'\n")
+    assert last_words(log) == "fatal error at Time = 0.5: Unknown coupling command 'x'"
+    assert last_words(tmp_path / "none") == ""

@@ -72,4 +72,27 @@ class LineChannel:
 
     def _dead(self):
         self.proc.poll()
-        raise SolverError(f"{self.who} stopped (exit code {self.proc.returncode}); log: {self.log}")
+        why = last_words(self.log)
+        raise SolverError(f"{self.who} stopped (exit code {self.proc.returncode}"
+                          f"{': ' + why if why else ''}); log: {self.log}")
+
+
+def last_words(log: Path, lines: int = 400) -> str:
+    """What an OpenFOAM log says about its end: a floating-point exception or fatal error
+    (its first message line) and the last time step begun."""
+    try:
+        with open(log, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - 200 * lines))
+            tail = fh.read().decode(errors="replace").splitlines()[-lines:]
+    except OSError:
+        return ""
+    times = [ln.split("=", 1)[1].strip() for ln in tail if ln.startswith("Time = ")]
+    when = f" at Time = {times[-1]}" if times else ""
+    for i, ln in enumerate(tail):
+        if "Floating point exception" in ln or "sigFpe" in ln:
+            return f"floating-point exception{when} (the flow blew up: check the time step and the forcing)"
+        if "FOAM FATAL" in ln:
+            msg = next((m.strip() for m in tail[i + 1:] if m.strip()), "")
+            return f"fatal error{when}: {msg}"
+    return f"last step begun{when}" if when else ""
