@@ -10,3 +10,8 @@ default-resources:
   runtime: 1440
   mem_mb: 8000
   cpus_per_task: 2
+# A killed run resumes from its checkpoint on the next call, without manual flags:
+# Snakemake's own lock is off (each run folder has its own, output/run.lock, so two runs
+# never share one) and half-made outputs are remade.
+nolock: true
+rerun-incomplete: true
