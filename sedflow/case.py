@@ -16,6 +16,7 @@ import jinja2
 import yaml
 
 from sedflow.config import CaseConfig
+from sedflow.coupling.checkpoint import Checkpoint
 
 ROOT = Path(__file__).resolve().parent.parent
 TEMPLATES = ROOT / "templates"
@@ -94,7 +95,7 @@ def render(cfg: CaseConfig, run_dir: Path) -> Path:
     (run_dir / "dem" / "in.liggghts").write_text(dem.render(ctx))
     # the same set-up from a checkpoint's LIGGGHTS restart file (grains, history)
     (run_dir / "dem" / "restart.in").write_text(
-        dem.render({**ctx, "restart_file": str((run_dir / "output" / "checkpoint" / "dem.restart").resolve())}))
+        dem.render({**ctx, "restart_file": str(Checkpoint(run_dir.absolute() / "output" / "checkpoint").dem_file)}))
     (run_dir / "case.yaml").write_text(yaml.safe_dump(json.loads(cfg.model_dump_json()), sort_keys=False))
     (run_dir / "metadata.json").write_text(json.dumps({"case": cfg.name, **cfg.derived()}, indent=2))
     return run_dir

@@ -133,7 +133,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     whole = prepare(tmp_path, "cloud", "whole", **over)
     run_case(whole)
     run = prepare(tmp_path, "cloud", "killed", **over)
-    state = run / "output" / "checkpoint" / "state.npz"
+    state = run / "output" / "checkpoint" / "latest" / "state.npz"
 
     def kill_after_second_checkpoint():
         while True:
@@ -148,8 +148,11 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     with pytest.raises(SolverError):
         run_case(run)
     th.join()
+    ckpt = run / "output" / "checkpoint"
+    assert sorted(d.name for d in ckpt.glob("k*[0-9]")) == ["k100", "k200"]    # whole ones only
     timing = run_case(run)                     # resumes
     assert timing["resumed_at"] == 200 and timing["exchanges"] == 200
+    assert sorted(d.name for d in ckpt.glob("k*[0-9]")) == ["k200", "k300"]    # the last two kept
     with h5py.File(whole / "output/particles.h5") as a, h5py.File(run / "output/particles.h5") as b:
         assert (np.diff(b["exchange"][:]) == 1).all() and b["exchange"][-1] == a["exchange"][-1]
         assert b["momentum/fluid"].shape == a["momentum/fluid"].shape
@@ -199,3 +202,16 @@ def test_a_second_run_on_a_live_folder_is_refused(tmp_path, sig):
             break
         time.sleep(0.1)
     assert not left, f"processes left running: {left}"
+
+
+def test_an_incomplete_checkpoint_is_refused(tmp_path):
+    from sedflow.coupling.checkpoint import Checkpoint
+    ck = Checkpoint(tmp_path / "checkpoint")
+    (tmp_path / "checkpoint" / "k5").mkdir(parents=True)
+    (tmp_path / "checkpoint" / "k5" / "dem.restart").write_bytes(b"12")
+    (tmp_path / "checkpoint" / "k5" / "manifest.json").write_text(
+        json.dumps({"k": 5, "files": {"dem.restart": 3, "state.npz": 10}}))
+    (tmp_path / "checkpoint" / "latest").symlink_to("k5")
+    assert ck.exists()
+    with pytest.raises(SolverError, match="incomplete"):
+        ck.load()

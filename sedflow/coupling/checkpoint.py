@@ -1,46 +1,69 @@
 """Checkpoints of a coupled run, so that a killed run resumes from the last one.
 
-A checkpoint (output/checkpoint/) is, at one exchange k: LIGGGHTS' restart file
-(dem.restart: grains, velocities, contact history), OpenFOAM's fields of that time (its
-own time folder, written on request), the coupler's state (the forces of the interval
-that follows, the momentum books) and the number of rows of every record. state.npz is
-replaced last: it is what makes a checkpoint valid.
+A checkpoint at exchange k is one folder, output/checkpoint/k<k>/: LIGGGHTS' restart
+file (dem.restart: grains, velocities, contact history), the coupler's state (state.npz:
+the forces of the interval that follows, the momentum books, the number of rows of every
+record) and manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
+OpenFOAM's fields of that time are its own time folder, written on request. The folder
+is made as k<k>.tmp and renamed when complete, then the link `latest` is replaced
+atomically: a run killed at any moment leaves the previous checkpoint whole. The last
+`keep` checkpoints are kept.
 """
 from __future__ import annotations
 
 import json
 import os
+import shutil
 from pathlib import Path
 
 import numpy as np
+
+from sedflow.coupling.exchange import SolverError
 
 STATE_KEYS = ("K", "u", "u_adj", "v", "x", "explicit", "to_fluid")
 
 
 class Checkpoint:
-    def __init__(self, folder: Path):
-        self.folder = Path(folder)
-        self.state_file = self.folder / "state.npz"
-        self.dem_file = self.folder / "dem.restart"
+    def __init__(self, folder: Path, keep: int = 2):
+        self.folder, self.keep = Path(folder), keep
+        self.latest = self.folder / "latest"
+        self.dem_file = self.latest / "dem.restart"   # what dem/restart.in reads
 
     def exists(self) -> bool:
-        return self.state_file.exists()
+        return (self.latest / "manifest.json").exists()
 
     def save(self, k: int, fluid_time: float, dem, coupler, records: dict) -> None:
         self.folder.mkdir(parents=True, exist_ok=True)
-        tmp_restart = self.folder / "dem.restart.tmp"
-        dem.command(f"write_restart {tmp_restart}")
+        final = self.folder / f"k{k}"
+        tmp = self.folder / f"k{k}.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir()
+        dem.command(f"write_restart {tmp / 'dem.restart'}")
         last = coupler.last
         meta = {"k": k, "fluid_time": fluid_time, "dem_step": int(dem.state().step), "records": records,
                 "fluid_paired": coupler._fluid_paired.tolist(), "fluid_stepped": coupler._fluid_stepped}
-        tmp_state = self.folder / "state.tmp.npz"
-        np.savez(tmp_state, eps_s=coupler.eps_s, meta=json.dumps(meta),
+        np.savez(tmp / "state.npz", eps_s=coupler.eps_s, meta=json.dumps(meta),
                  **{key: getattr(last, key) for key in STATE_KEYS})
-        os.replace(tmp_restart, self.dem_file)
-        os.replace(tmp_state, self.state_file)
+        files = {f.name: f.stat().st_size for f in tmp.iterdir()}
+        (tmp / "manifest.json").write_text(json.dumps({**{x: meta[x] for x in ("k", "dem_step", "fluid_time")},
+                                                       "files": files}))
+        shutil.rmtree(final, ignore_errors=True)
+        os.replace(tmp, final)
+        link = self.folder / "latest.tmp"
+        link.unlink(missing_ok=True)
+        link.symlink_to(final.name)
+        os.replace(link, self.latest)          # the one atomic step that makes it current
+        for old in sorted(self.folder.glob("k*[0-9]"), key=lambda d: int(d.name[1:]))[:-self.keep]:
+            shutil.rmtree(old, ignore_errors=True)
 
     def load(self) -> dict:
-        with np.load(self.state_file) as z:
+        manifest = json.loads((self.latest / "manifest.json").read_text())
+        for name, size in manifest["files"].items():
+            f = self.latest / name
+            if not f.exists() or f.stat().st_size != size:
+                raise SolverError(f"checkpoint {self.latest.resolve()} is incomplete ({name}); "
+                                  "remove it to resume from the one before, or rerun with --fresh")
+        with np.load(self.latest / "state.npz") as z:
             state = {key: z[key] for key in z.files if key != "meta"}
             state["meta"] = json.loads(str(z["meta"]))
         return state
