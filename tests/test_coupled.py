@@ -215,3 +215,26 @@ def test_an_incomplete_checkpoint_is_refused(tmp_path):
     assert ck.exists()
     with pytest.raises(SolverError, match="incomplete"):
         ck.load()
+
+
+def test_liggghts_on_two_ranks_gives_the_same_grains(tmp_path):
+    # a lattice cloud (random insertion differs per decomposition) settling and
+    # colliding, files transport, LIGGGHTS on 1 and on 2 MPI ranks (the box split in x
+    # or z): the same trajectories to round-off over 200 exchanges
+    from sedflow.config import Placement
+    lattice = {"kind": "lattice", "region": [0, 0.008, 0.006, 0.014, 0, 0.008], "spacing": 0.0016}
+    count = len(Placement(**lattice).lattice())
+    out = {}
+    for ranks in (1, 2):
+        run = prepare(tmp_path, "cloud", f"r{ranks}", dem={"transport": "files", "ranks": ranks},
+                      particles={"count": count, "placement": lattice},
+                      coupling={"end_time": 0.02}, output={"particle_interval": 10})
+        run_case(run)
+        assert f"on {ranks} procs" in (run / "dem" / "log.liggghts").read_text()
+        with h5py.File(run / "output/particles.h5") as h5:
+            out[ranks] = h5["x"][:], h5["v"][:], h5["momentum/particles"][:]
+    (x1, v1, m1), (x2, v2, m2) = out[1], out[2]
+    assert x1.shape == x2.shape and x1.shape[0] == 21
+    assert np.abs(v1[-1]).max() > 1e-3                       # the grains do move
+    np.testing.assert_allclose(x2, x1, rtol=0, atol=1e-12)   # m; grains are 0.5 mm
+    np.testing.assert_allclose(v2, v1, rtol=0, atol=1e-9)    # m/s

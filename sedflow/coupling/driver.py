@@ -158,8 +158,11 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
     wall0 = time.monotonic()
     fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout)
     script = run_dir / "dem" / ("restart.in" if resume else "in.liggghts")
+    if cfg.dem.ranks > 1 and transport != "files":
+        raise DEMError(f"dem.ranks {cfg.dem.ranks} needs the files transport (got --transport {transport})")
+    extra = {"ranks": cfg.dem.ranks} if transport == "files" else {}
     dem = make_transport(transport, script, run_dir / "dem", run_dir / "dem" / "log.liggghts",
-                         cfg.coupling.timeout, N)
+                         cfg.coupling.timeout, N, **extra)
     rows = resume["meta"]["records"] if resume else None
     with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval, rows) as rec, \
             contextlib.ExitStack() as stack:

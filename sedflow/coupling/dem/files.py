@@ -57,9 +57,10 @@ class FilesTransport(DEMTransport):
         steps_per_exchange=20,
         setup_each_advance=False,
         executable: str = "liggghts",
+        ranks: int = 1,
     ):
         super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange, setup_each_advance)
-        self.executable = executable
+        self.executable, self.ranks = executable, ranks
         self._proc: subprocess.Popen | None = None
         self._fifos: dict[str, int] = {}  # variable name -> writer fd
         self._pending_forces: dict[int, bytes] | None = None
@@ -91,8 +92,13 @@ class FilesTransport(DEMTransport):
             self._fifos[var] = fd
         for old in self.workdir.glob("dem_*.bin"):
             old.unlink()
+        cmd = ["stdbuf", "-oL", self.executable, "-log", str(self.log_path)]
+        if self.ranks > 1:
+            # mpirun hands stdin to rank 0, which reads the input (and the atomfile FIFOs)
+            # and broadcasts it; dumps are gathered into one file (a chunk per rank)
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(self.ranks), *cmd]
         self._proc = subprocess.Popen(
-            ["stdbuf", "-oL", self.executable, "-log", str(self.log_path)],
+            cmd,
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
