@@ -71,6 +71,7 @@ class Fluid(_Strict):
     # laminar run starts near its steady state instead of spending ~hf^2/nu spinning up
     initial: Literal["rest", "poiseuille"] = "rest"
     write_interval: float = Field(0.1, gt=0, description="simulated seconds between OpenFOAM field writes")
+    ranks: int = Field(1, ge=1, description="MPI ranks of sedflowFoam (decomposePar: slabs along x)")
 
 
 class Placement(_Strict):

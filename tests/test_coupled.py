@@ -238,3 +238,25 @@ def test_liggghts_on_two_ranks_gives_the_same_grains(tmp_path):
     assert np.abs(v1[-1]).max() > 1e-3                       # the grains do move
     np.testing.assert_allclose(x2, x1, rtol=0, atol=1e-12)   # m; grains are 0.5 mm
     np.testing.assert_allclose(v2, v1, rtol=0, atol=1e-9)    # m/s
+
+
+def test_openfoam_on_two_ranks_matches_serial(tmp_path):
+    # the cloud (lattice start) with sedflowFoam serial and on 2 MPI ranks (x slabs):
+    # the same fluid to the pressure solver's tolerance, so the same grains
+    from sedflow.config import Placement
+    lattice = {"kind": "lattice", "region": [0, 0.008, 0.006, 0.014, 0, 0.008], "spacing": 0.0016}
+    count = len(Placement(**lattice).lattice())
+    out = {}
+    for ranks in (1, 2):
+        run = prepare(tmp_path, "cloud", f"f{ranks}", fluid={"ranks": ranks},
+                      particles={"count": count, "placement": lattice},
+                      coupling={"end_time": 0.02}, output={"particle_interval": 10})
+        run_case(run)
+        assert (run / "fluid" / "processor1").is_dir() == (ranks == 2)
+        with h5py.File(run / "output/particles.h5") as h5:
+            out[ranks] = h5["x"][:], h5["momentum/fluid"][:]
+    (x1, f1), (x2, f2) = out[1], out[2]
+    assert np.abs(f1).max() > 1e-8
+    # measured: 3e-15 m and 4e-12 of the force over the 200 exchanges
+    np.testing.assert_allclose(x2, x1, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(f2, f1, rtol=0, atol=1e-9 * np.abs(f1).max())

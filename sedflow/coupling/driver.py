@@ -39,6 +39,7 @@ from sedflow.coupling.checkpoint import Checkpoint
 from sedflow.coupling.coupler import Coupler
 from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
+from sedflow.foam import run_utility
 
 
 class Progress:
@@ -152,11 +153,14 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
     resume = ckpt.load() if ckpt.exists() and not fresh else None
     # OpenFOAM from the checkpoint's fields (LIGGGHTS from its restart file), or from 0
     set_start_time(run_dir / "fluid", resume["meta"]["fluid_time"] if resume else 0)
+    if cfg.fluid.ranks > 1 and not resume:      # a fresh start decomposes the initial fields
+        run_utility(["decomposePar", "-force"], run_dir / "fluid", "log.decomposePar")
     if resume:
         print(f"[{cfg.name}] resuming from the checkpoint at exchange {resume['meta']['k']}", flush=True)
     progress = Progress(cfg.name, cfg.coupling.end_time, cfg.output.progress_interval)
     wall0 = time.monotonic()
-    fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout)
+    fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout,
+                        cfg.fluid.ranks)
     script = run_dir / "dem" / ("restart.in" if resume else "in.liggghts")
     if cfg.dem.ranks > 1 and transport != "files":
         raise DEMError(f"dem.ranks {cfg.dem.ranks} needs the files transport (got --transport {transport})")

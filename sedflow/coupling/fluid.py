@@ -54,8 +54,8 @@ def set_start_time(case_dir: Path, t: float) -> None:
 class FluidSolver:
     """Starts sedflowFoam once; `step` hands it the coupling fields and returns its new state."""
 
-    def __init__(self, case_dir: Path, log_path: Path, timeout: float = 600.0):
-        self.case_dir = Path(case_dir)
+    def __init__(self, case_dir: Path, log_path: Path, timeout: float = 600.0, ranks: int = 1):
+        self.case_dir, self.ranks = Path(case_dir), ranks
         self.log_path = Path(log_path)
         self.timeout = timeout
         self.xdir = self.case_dir / "exchange"
@@ -74,7 +74,13 @@ class FluidSolver:
             fifos[name] = os.open(p, os.O_RDWR)
         self._to, self._from_fd = fifos["py2foam"], fifos["foam2py"]
         self._log = open(self.log_path, "w")
-        self.proc = subprocess.Popen([str(solver_path()), "-case", str(self.case_dir)],
+        cmd = [str(solver_path()), "-case", str(self.case_dir)]
+        if self.ranks > 1:
+            # the master rank alone talks to the coupler; cell arrays are gathered in the
+            # undecomposed order (cellProcAddressing), so nothing else changes here
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(self.ranks),
+                   *cmd, "-parallel"]
+        self.proc = subprocess.Popen(cmd,
                                      stdin=subprocess.DEVNULL, stdout=self._log,
                                      stderr=subprocess.STDOUT, env=foam_env())
         self._from = LineChannel(self._from_fd, self.proc, "OpenFOAM (sedflowFoam)", self.log_path)
