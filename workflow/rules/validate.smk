@@ -68,3 +68,11 @@ rule bench_overhead:
         "results/bench_overhead/timing.json",
     shell:
         "python benchmarks/bench_overhead.py runs/bench_overhead {output}"
+
+
+rule bench_parallel:
+    # (DEM ranks, fluid ranks) arrangements on the Case-1a-sized run; metrics.json + table.md
+    output:
+        "results/bench_parallel/metrics.json",
+    shell:
+        "python benchmarks/bench_parallel.py {config[catalogue]} runs/bench_parallel results/bench_parallel"
