@@ -260,3 +260,14 @@ def test_openfoam_on_two_ranks_matches_serial(tmp_path):
     # measured: 3e-15 m and 4e-12 of the force over the 200 exchanges
     np.testing.assert_allclose(x2, x1, rtol=0, atol=1e-12)
     np.testing.assert_allclose(f2, f1, rtol=0, atol=1e-9 * np.abs(f1).max())
+
+
+def test_parallel_fluid_resumes_from_its_checkpoint(tmp_path):
+    run = prepare(tmp_path, "cloud", fluid={"ranks": 2}, coupling={"end_time": 0.02},
+                  output={"particle_interval": 10, "checkpoint_interval": 100})
+    run_case(run)
+    case = run / "case.yaml"
+    case.write_text(case.read_text().replace("end_time: 0.02", "end_time: 0.03"))
+    timing = run_case(run)                      # longer: resumes at exchange 100, on 2 ranks
+    assert timing["resumed_at"] == 100 and timing["exchanges"] == 200
+    assert "nProcs : 2" in (run / "fluid" / "log.sedflowFoam").read_text()
