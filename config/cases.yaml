@@ -49,15 +49,17 @@ cases:
       end_time: 3.0
       dem_steps_per_exchange: 20
       drag: syamlal_obrien
-      model: B
-      # Saffman lift: the paper (§2.3) holds it important for sediment, and the authors'
-      # Case 1a input has it on (particleLift 1); added mass is off there
-      forces: [buoyancy, lift]
-      # = coupling.scheme: sedflow. The drag pair is confined to the grains vertically
-      # (sphere weights, no y smoothing): smoothing a dense bed's drag coefficient
-      # upward put drag in clear fluid and moved the velocity maximum to h*/hf 0.3-0.4.
-      # Other schemes: `--set coupling.scheme=sedifoam` or `=sun_xiao_2016`.
-      averaging: {weights: sphere, smoothing: diffusion, bandwidth: [4, 0, 4], steps: 3}
+      # = coupling.scheme: sedifoam, the authors' BL24 treatment: explicit smoothed fluid
+      # drag, model A with -Vp grad p, lift, the grain's cell velocity, sigma = 1.41,
+      # 1.0, 1.41 dp. In 1b it gives the regression's flux (1.00x) and moves 3 % with Ny
+      # doubled and 2 % with half the exchange interval; the `sedflow` scheme (implicit
+      # drag, sphere kernel, no drag in clear fluid at all) gives 0.25x / 0.48x in 1b / 1d
+      # at 3 s (docs/validation/README.md, "Sensitivity").
+      model: A
+      forces: [pressure_gradient, buoyancy, lift]
+      fluid_drag: explicit
+      averaging: {weights: trilinear, smoothing: diffusion, bandwidth: [2.0, 1.4142135623730951, 2.0],
+                  steps: 3, sample: cell}
     output: {particle_interval: 200, progress_interval: 30, vtk_interval: 1000, checkpoint_interval: 2000}
   case1a: {extends: _case1, fluid: {mean_velocity: 0.1171875}}   # Re 375, Ly 32 dp
   case1b: {extends: _case1, fluid: {mean_velocity: 0.234375}}    # Re 750

@@ -163,14 +163,18 @@ class Averaging(_Strict):
 # (docs/validation/README.md, "Case 1 schemes"). Bandwidths b are ours: a Gaussian of
 # variance b^2/2, i.e. sigma = b/sqrt(2) (SediFoam's input: sigma = 1.41, 1.0, 1.41 dp).
 SCHEMES = {
-    # ours: the drag pair confined to the grains vertically (no drag in clear fluid),
-    # smoothed horizontally as the paper does
-    "sedflow": {"model": "B", "averaging": {"weights": "sphere", "smoothing": "diffusion",
-                                            "bandwidth": [4.0, 0.0, 4.0], "sample": "adjoint"}},
+    # the drag pair confined to the grains vertically (no drag in clear fluid at all),
+    # smoothed horizontally as the paper does, the fluid's drag implicit; 4x below the
+    # Case 1 flux regression (docs/validation/README.md)
+    "sedflow": {"model": "B", "forces": ["buoyancy", "lift"], "fluid_drag": "implicit",
+                "averaging": {"weights": "sphere", "smoothing": "diffusion",
+                              "bandwidth": [4.0, 0.0, 4.0], "sample": "adjoint"}},
     # the paper's printed bandwidths, b = 4, 2, 4 dp, applied to every exchanged field
-    "sun_xiao_2016": {"model": "B", "averaging": {"weights": "trilinear", "smoothing": "diffusion",
-                                                  "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint"}},
-    # the authors' BL24 input (xiaoh/sediFoam): smoothed eps_s, Us and drag with
+    # (implicit Ksl smoothed too: 18 % of the drag in clear fluid; the previous default)
+    "sun_xiao_2016": {"model": "B", "forces": ["buoyancy"], "fluid_drag": "implicit",
+                      "averaging": {"weights": "trilinear", "smoothing": "diffusion",
+                                    "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint"}},
+    # the Case 1 default. The authors' BL24 input (xiaoh/sediFoam): smoothed eps_s, Us and drag with
     # sigma = 1.41, 1.0, 1.41 dp, the fluid velocity of the grain's own cell
     # (UfSmooth 0), the fluid's drag all explicit, model A with the pressure-gradient
     # force and lift (particleLift 1; added mass off, as there), 20 DEM steps per

@@ -79,9 +79,9 @@ def test_a_named_scheme_sets_its_keys():
         parse_case(data, "case1b")
 
 
-def test_case1_defaults_are_the_sedflow_scheme():
+def test_case1_defaults_are_the_sedifoam_scheme():
     plain = parse_case(copy.deepcopy(CAT["case1b"]), "case1b").coupling
     data = copy.deepcopy(CAT["case1b"])
-    data["coupling"]["scheme"] = "sedflow"
+    data["coupling"]["scheme"] = "sedifoam"
     named = parse_case(data, "case1b").coupling
-    assert plain.model_copy(update={"scheme": "sedflow"}) == named
+    assert plain.model_copy(update={"scheme": "sedifoam"}) == named
