@@ -119,19 +119,22 @@ class Coupler:
         correction = self.close_interval(p)
         self._correction = correction.sum(axis=0)
         vp = np.pi / 6 * d ** 3
-        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, K[:, None] * p.v,
+        explicit_drag = self.cfg.coupling.fluid_drag == "explicit"
+        # the grains' drag momentum the fluid takes: K v against its own new U (implicit),
+        # or K (v - u) with the flow the grains see now (explicit, SediFoam), one deposit
+        drag_momentum = K[:, None] * (p.v - at_p.U if explicit_drag else p.v)
+        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, drag_momentum,
                                                  to_fluid - correction]))
         eps_s, Ksl = c[:, 0], c[:, 4]
-        # Us is volume-weighted (continuity needs eps_s Us); the drag source needs
+        # Us is volume-weighted (continuity needs eps_s Us); the implicit drag source needs
         # sum(K v), so the difference goes into Fexp, with minus the explicit forces.
         Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
-        Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
-        self._u_paired = None
-        if self.cfg.coupling.fluid_drag == "explicit":
-            # the drag of the flow the grains see now, K (v - u), all explicit
-            Fexp += Ksl[:, None] * Us - self.avg.deposit(W, K[:, None] * at_p.U)
+        if explicit_drag:
+            Fexp = c[:, 5:8] - c[:, 8:11]
             Ksl = np.zeros_like(Ksl)
-            self._u_paired = at_p.U
+        else:
+            Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
+        self._u_paired = at_p.U if explicit_drag else None
         self.eps_s = eps_s
         self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
         return CouplingFields(eps_s, Us, Ksl, Fexp)
