@@ -30,6 +30,26 @@ def test_grid_edges_and_locate():
     assert c[2] == grid.locate(np.array([[0.5, 1.4, 0.5]]))[0]
 
 
+def test_trilinear_weights_by_hand():
+    """x uniform and periodic (centres 0.5..3.5), y graded (centres 0.05, 0.2, 0.5, 1.1),
+    z periodic with two cells (centres 0.5, 1.5)."""
+    grid, _ = graded_grid()
+    W = Averaging(grid, "trilinear").weights(np.array([[3.9, 0.35, 0.25], [8.0, 1.3, 1.0]])).toarray()
+    cid = grid.cell_id
+    # grain 0: x between centre 3.5 and the image of 0.5 at 4.5 (0.6, 0.4); y halfway
+    # between 0.2 and 0.5; z between the image of 1.5 at -0.5 and 0.5 (0.25, 0.75)
+    expect = {(3, 1, 1): 0.6 * 0.5 * 0.25, (0, 1, 1): 0.4 * 0.5 * 0.25, (3, 2, 0): 0.6 * 0.5 * 0.75,
+              (0, 2, 0): 0.4 * 0.5 * 0.75, (3, 1, 0): 0.6 * 0.5 * 0.75, (0, 2, 1): 0.4 * 0.5 * 0.25}
+    for (i, j, k), w in expect.items():
+        assert W[0, cid[i, j, k]] == pytest.approx(w, rel=1e-12)
+    assert W[0].sum() == pytest.approx(1.0, rel=1e-12) and np.count_nonzero(W[0]) == 8
+    # grain 1: x = 8 wraps to 0 (halfway between 3.5's image and 0.5); y past the top
+    # centre goes to the wall cell; z on the centre line 1.0 between the two centres
+    for i in (3, 0):
+        for k in (0, 1):
+            assert W[1, cid[i, 3, k]] == pytest.approx(0.25, rel=1e-12)
+
+
 MODES = [("cell", None), ("trilinear", None), ("trilinear", (0.8, 0.3, 0.6)), ("cell", (0.8, 0.3, 0.6)),
          ("sphere", None), ("sphere", (0.8, 0.0, 0.6))]
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from sedflow.coupling import kernels
 from sedflow.coupling.mesh import Grid
 
 
@@ -52,20 +53,9 @@ def _sphere_layers(edges: np.ndarray, y: np.ndarray, r: np.ndarray, m: int):
 def _axis_weights(grid: Grid, x: np.ndarray, ax: int):
     """Lower/upper cell index and upper weight for linear interpolation between cell
     centres; past the outermost centre at a wall all weight goes to the wall cell."""
-    e = grid.edges[ax]
-    c = 0.5 * (e[1:] + e[:-1])
-    n = c.size
-    if n == 1:
-        z = np.zeros(x.size, dtype=np.int64)
-        return z, z, np.zeros(x.size)
-    if grid.periodic[ax]:
-        length = e[-1] - e[0]
-        ce = np.concatenate([[c[-1] - length], c, [c[0] + length]])   # one image each side
-        x = e[0] + np.mod(x - e[0], length)
-        j = grid.axis_index(x, ax, ce)
-        return (j - 1) % n, j % n, (x - ce[j]) / (ce[j + 1] - ce[j])
-    j = grid.axis_index(x, ax, c)
-    return j, j + 1, np.clip((x - c[j]) / (c[j + 1] - c[j]), 0.0, 1.0)
+    e, (c, h) = grid.edges[ax], grid.axis_centres[ax]
+    return kernels.linear_axis(c, h, grid.periodic[ax], e[0], e[-1] - e[0],
+                               np.ascontiguousarray(x, dtype=float))
 
 
 class Averaging:
@@ -102,16 +92,8 @@ class Averaging:
             else:
                 yl, yh, ty = _axis_weights(g, x[:, 1], 1)
                 iy, wy = np.stack([yl, yh], axis=1), np.stack([1 - ty, ty], axis=1)
-            _, ny, nz = g.cell_id.shape
-            flat = g.cell_id.ravel()
-            m = iy.shape[1]
-            # grid index (i ny + j) nz + k of the 4 m corners, as one (n, 4 m) array
-            ix = np.stack([xl, xh], axis=1)[:, None, None, :] * (ny * nz)
-            iy = iy[:, None, :, None] * nz
-            iz = np.stack([zl, zh], axis=1)[:, :, None, None]
-            cols = flat[(ix + iy + iz).reshape(n, 4 * m)]
-            wx, wz = (np.stack([1 - t, t], axis=1) for t in (tx, tz))
-            vals = (wz[:, :, None, None] * wy[:, None, :, None] * wx[:, None, None, :]).reshape(n, 4 * m)
+            cols, vals = kernels.corners(g.cell_id, xl, xh, tx, np.ascontiguousarray(iy),
+                                         np.ascontiguousarray(wy), zl, zh, tz)
         # CSR straight from the (n, m) layout; a repeated column (at a wall) just adds up.
         m = cols.shape[1]
         return sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * m + 1, m)),

@@ -62,6 +62,23 @@ class Progress:
               f"{speed:.3g} sim-s/wall-s  wall {wall:.0f} s  ETA {eta:.0f} s", flush=True)
 
 
+class PartClock:
+    """Wall time of each named part of the exchange loop: a call closes the part that
+    ran since the previous call."""
+
+    def __init__(self):
+        self.total: dict[str, float] = {}
+        self.t = time.perf_counter()
+
+    def __call__(self, part: str) -> None:
+        now = time.perf_counter()
+        self.total[part] = self.total.get(part, 0.0) + now - self.t
+        self.t = now
+
+    def per(self, n: int) -> dict[str, float]:
+        return {k: v / max(n, 1) for k, v in self.total.items()}
+
+
 def _exit_on_sigterm(signum, frame):
     raise SystemExit(128 + signum)
 
@@ -191,20 +208,28 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             vtk.write(0, p, flow, coupler.eps_s)
         progress.t_sim0 = p.time
         loop0, dem0, fluid0 = time.monotonic(), dem.compute_seconds, fluid.compute_seconds
+        lap = PartClock()         # wall of each step: lap(name) closes the step just run
         for k in range(k0 + 1, n_x + 1):
             dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
+            lap("set_forces")
             dem.advance(N)                                      # 1
+            lap("dem")
             p = dem.state()
+            lap("dem_state")
             fields = coupler.to_mesh(p, flow)                   # 2
+            lap("to_mesh")
             flow = fluid.step(k, fields)                        # 3
+            lap("fluid")
             balance = coupler.momentum_balance(fields, flow)
             forces = coupler.particle_forces(p, flow)           # 4, 5
+            lap("forces")
             rec.write(k, p, forces, balance)
             frec.write(k, p.time, coupler.eps_s, flow, fields)
             vtk.write(k, p, flow, coupler.eps_s)
             if every and k % every == 0 and k < n_x:
                 fluid_time = fluid.checkpoint()
                 ckpt.save(k, fluid_time, dem, coupler, {**rec.rows(), **frec.rows()})
+            lap("record")
             progress.update(p.time, k, n_x)
         progress.update(p.time, n_x, n_x, force=True)
         # The overhead ratio compares the exchange loop's wall time with the time the two
@@ -217,7 +242,10 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
                   "fluid_compute_seconds": fluid.compute_seconds - fluid0,
                   "solvers_seconds": solvers, "overhead_ratio": loop / solvers,
                   "seconds_per_exchange": loop / (n_x - k0),
-                  "coupler_seconds_per_exchange": (loop - solvers) / (n_x - k0)}
+                  "coupler_seconds_per_exchange": (loop - solvers) / (n_x - k0),
+                  # wall per exchange of each part of the loop; dem and fluid include
+                  # the solvers' own compute (and, for fluid, the file exchange)
+                  "parts_seconds_per_exchange": lap.per(n_x - k0)}
     timing["total_wall_seconds"] = time.monotonic() - wall0
     (out / "timing.json").write_text(json.dumps(timing, indent=2))
     return timing

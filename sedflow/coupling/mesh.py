@@ -7,6 +7,7 @@ searches, whatever order blockMesh numbered the cells in.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -45,21 +46,21 @@ class Grid:
 
     def locate(self, x: np.ndarray) -> np.ndarray:
         """OpenFOAM cell index of each point (points outside are clamped to the box)."""
-        return self.cell_id[tuple(self.axis_index(x[:, ax], ax) for ax in range(3))]
+        from sedflow.coupling.kernels import cells_of
+        return cells_of(self.cell_id, *self.edges, *self.spacing, *self.periodic,
+                        np.ascontiguousarray(x, dtype=float))
 
-    def axis_index(self, xa: np.ndarray, ax: int, edges: np.ndarray | None = None) -> np.ndarray:
-        """Interval of each coordinate among `edges` (default: the grid lines of axis ax),
-        wrapped if the axis is periodic and clamped at its ends."""
-        e = self.edges[ax] if edges is None else edges
-        lo, length = self.edges[ax][0], self.edges[ax][-1] - self.edges[ax][0]
-        if self.periodic[ax]:
-            xa = lo + np.mod(xa - lo, length)
-        h = np.diff(e)
-        if np.allclose(h, h[0], rtol=1e-9):    # uniform: no binary search needed
-            i = np.floor((xa - e[0]) / h[0]).astype(np.int64)
-        else:
-            i = np.searchsorted(e, xa, side="right") - 1
-        return np.clip(i, 0, e.size - 2)
+    @cached_property
+    def spacing(self) -> tuple[float, float, float]:
+        """Each axis's cell width if it is uniform, else 0 (see kernels._below)."""
+        from sedflow.coupling.kernels import spacing
+        return tuple(spacing(e) for e in self.edges)
+
+    @cached_property
+    def axis_centres(self) -> tuple[tuple[np.ndarray, float], ...]:
+        """Cell centres per axis and their spacing if uniform, else 0."""
+        from sedflow.coupling.kernels import spacing
+        return tuple((c, spacing(c)) for c in (0.5 * (e[1:] + e[:-1]) for e in self.edges))
 
 
 @dataclass

@@ -146,11 +146,17 @@ class DEMTransport(ABC):
         return st
 
 
-def sorted_state(ids, type_, x, v, omega, radius, step: int, dt: float) -> ParticleState:
-    """Build a ParticleState, copying (once) and sorting the arrays by atom id."""
+def id_order(ids: np.ndarray):
+    """The permutation that sorts ids; LIGGGHTS often keeps creation order, and then it is
+    the identity slice (no sort on a hot path each exchange)."""
+    return slice(None) if bool((ids[1:] > ids[:-1]).all()) else np.argsort(ids, kind="stable")
+
+
+def sorted_state(ids, type_, x, v, omega, radius, step: int, dt: float, order=None) -> ParticleState:
+    """Build a ParticleState, copying (once) and sorting the arrays by atom id (in `order`
+    if the caller has it)."""
     ids = np.asarray(ids, dtype=np.int64)
-    # LIGGGHTS often keeps creation order: then skip the sort (a hot path each exchange)
-    order = slice(None) if bool((ids[1:] > ids[:-1]).all()) else np.argsort(ids, kind="stable")
+    order = id_order(ids) if order is None else order
 
     def take(a, dtype):
         return np.array(np.asarray(a)[order], dtype=dtype, copy=isinstance(order, slice))

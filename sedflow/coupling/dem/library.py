@@ -26,7 +26,7 @@ import numpy as np
 
 from sedflow.coupling.failure import Watchdog
 
-from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
+from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, id_order, sorted_state
 
 _LIB = None
 c_dp = ctypes.POINTER(ctypes.c_double)
@@ -66,6 +66,7 @@ class LibraryTransport(DEMTransport):
         super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange, setup_each_advance)
         self._lib = _load()
         self._h = None
+        self._sorted_by = None   # (local ids, sorted ids, local index of each) of the last state()
         self._watchdog = Watchdog(timeout)
 
     # LIGGGHTS resolves relative paths (and writes its outputs) against the
@@ -152,7 +153,11 @@ class LibraryTransport(DEMTransport):
             r = self._atom("radius", n)
         step = ctypes.cast(self._lib.lammps_extract_global(self._h, b"ntimestep"), ctypes.POINTER(ctypes.c_int64))[0]
         dt = ctypes.cast(self._lib.lammps_extract_global(self._h, b"dt"), c_dp)[0]
-        return self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt))  # copies
+        order = id_order(ids)
+        st = self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt, order))  # copies
+        # the local index of each sorted grain, for set_forces
+        self._sorted_by = (ids, st.ids, np.arange(n) if isinstance(order, slice) else order)
+        return st
 
     def set_forces(self, ids, forces, drag=None) -> None:
         ids, forces, drag = self.check_forces(ids, forces, drag)
@@ -162,12 +167,18 @@ class LibraryTransport(DEMTransport):
             if len(ids):
                 raise ValueError("forces given but there are no particles")
             return
-        # Local order changes on reneighbouring: map by atom id every time.
+        # Local order changes on reneighbouring: map by atom id every time. Between state()
+        # and here LIGGGHTS has not run, so the order state() sorted by is usually still
+        # the local order and the sort is skipped.
         local = self._local_ids(n)
-        order = np.argsort(local)
-        pos = np.searchsorted(local, ids, sorter=order)
-        pos = np.minimum(pos, n - 1)
-        idx = order[pos]
+        last = self._sorted_by
+        if last is not None and np.array_equal(last[0], local) and np.array_equal(last[1], ids):
+            idx = last[2]
+        else:
+            order = np.argsort(local)
+            pos = np.searchsorted(local, ids, sorter=order)
+            pos = np.minimum(pos, n - 1)
+            idx = order[pos]
         if not np.array_equal(local[idx], ids):
             raise ValueError("set_forces: unknown atom ids " + str(ids[local[idx] != ids][:10].tolist()))
         p = self._lib.lammps_extract_fix(self._h, b"sedflow_f", 1, 2, 0, 0)  # per-atom array
