@@ -38,6 +38,7 @@ cases:
   # Entries starting with "_" are bases, not cases. Ubar = Re nu / Ly (meanVelocityForce
   # holds the domain average of U; the bed carries almost no flux).
   _case1:
+    regime: flat bed in motion
     domain: {size: [0.016, 0.016, 0.008], cells: [16, 100, 4]}
     fluid: {nu: 5.0e-6, timestep: auto, initial: poiseuille, write_interval: 0.1}
     particles:
@@ -83,6 +84,75 @@ cases:
     particles: {count: 560, placement: {kind: bed, region: [0, 0.004, 0, 0.024, 0, 0.002]}}
     coupling: {end_time: 0.03}
     output: {particle_interval: 20, progress_interval: 10, vtk_interval: 100}
+
+  # ---- Case 2, dunes (paper Table 1, section 4.3, Table 3) ----
+  # Paper scale is cluster work (SLURM profile): dunes take ~1000 bulk time units
+  # t ub / H to form. mean_velocity is the domain average meanVelocityForce holds:
+  # Re nu / Ly in a closed channel (H = hf/2), Re nu / (2 Ly) in an open one (H = hf).
+  # 100 DEM steps per exchange (the authors' 2b input: DEM 2e-6 s, CFD 2e-4 s).
+  _case2:
+    fluid: {timestep: auto, initial: poiseuille, write_interval: 1.0}
+    particles: {frozen_layers: 3}
+    contact: {stiffness: 200.0, restitution: 0.3, friction: 0.4}
+    dem: {timestep: auto, transport: files}
+    coupling: {scheme: sedifoam, dem_steps_per_exchange: 100, drag: syamlal_obrien}
+    output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
+  # 2a small dune: laminar, walls top and bottom, Re 840, Ga 2.4. No published input:
+  # the mesh is Table 1's, uniform. About 34 s = 1000 H/ub (H = 15.7 mm, ub 0.46 m/s).
+  case2a:
+    extends: _case2
+    regime: small dune
+    domain: {size: [0.156, 0.0384, 0.008], cells: [90, 100, 6]}
+    fluid: {nu: 1.8e-5, mean_velocity: 0.39375, ranks: 6}
+    particles:
+      count: 79000
+      placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.008]}
+    dem: {ranks: 16}
+    coupling: {end_time: 35.0}
+  # 2b vortex dune: LES (kEqn), open channel (free-slip top), Re 6500, Ga 28.4, the flow
+  # spun up for 20 flow-through times (20 Lx/ub = 9.2 s) over the frozen bed first.
+  # Follows Table 1 where the authors' transport-vortex-dune input differs (their mesh is
+  # 120 x 140 x 40 graded towards the bed, Ubar 0.34 an eps_f-weighted mean; endTime 50 s).
+  case2b:
+    extends: _case2
+    regime: vortex dune
+    domain: {size: [0.156, 0.0167, 0.04], cells: [120, 80, 40]}
+    fluid: {nu: 1.5e-6, mean_velocity: 0.29192, turbulence: LES, top: slip, spinup: 9.2,
+            perturbation: 0.1, ranks: 40}
+    particles:
+      count: 263000
+      placement: {kind: bed, region: [0, 0.156, 0, 0.016, 0, 0.04]}
+    dem: {ranks: 40}
+    coupling: {end_time: 50.0}
+  # Laptop versions (REDUCED, never held against Table 3): one bed wavelength (the box,
+  # 156 dp) kept, everything else cut to finish in <= 45 min on 2 cores. Reductions, each
+  # against the paper's entry above:
+  # - span 8 -> 4 mm (2a), 40 -> 8 mm (2b); the bed 13 -> 7 dp (2a), 9 -> 4.4 dp (2b) deep:
+  #   20,000 and 25,000 grains instead of 79,000 and 263,000;
+  # - contact stiffness 200 -> 20 N/m (Case 1's; dt = tc/50 = 4.3e-6 s instead of 1.4e-6 s);
+  # - mesh 90 x 50 x 3 (2a: 1.5 dp cells in y), 60 x 40 x 4 (2b: 2.6 x 0.42 x 2 mm);
+  # - 50 DEM steps per exchange (CFD dt 2.2e-4 s, the authors' 2e-4);
+  # - duration 1.0 s (2a: 29 H/ub) and 0.8 s after 2 flow-through times of spin-up (2b),
+  #   against ~1000 H/ub for a dune to form: what they show is the whole chain on a real
+  #   bed, and the bed forms (or their absence) measured.
+  case2a_laptop:
+    extends: case2a
+    domain: {size: [0.156, 0.0384, 0.004], cells: [90, 50, 3]}
+    fluid: {ranks: 1}
+    particles: {count: 20000, placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.004]}}
+    contact: {stiffness: 20.0}
+    dem: {ranks: 1, transport: library}
+    coupling: {end_time: 1.0, dem_steps_per_exchange: 50}
+    output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
+  case2b_laptop:
+    extends: case2b
+    domain: {size: [0.156, 0.0167, 0.008], cells: [60, 40, 4]}
+    fluid: {spinup: 0.92, ranks: 1}
+    particles: {count: 25000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.016, 0, 0.008]}}
+    contact: {stiffness: 20.0}
+    dem: {ranks: 1, transport: library}
+    coupling: {end_time: 0.8, dem_steps_per_exchange: 50}
+    output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
   # Flow through a fixed bed (frozen simple cubic lattice, eps_s = 0.393) at Re_p ~ 0.1:
   # the driving pressure gradient must be the drag law's (here Ergun) over the bed.

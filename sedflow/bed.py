@@ -25,6 +25,13 @@ def write_data(path: Path, size, x: np.ndarray, diameter: np.ndarray, density: n
     Path(path).write_text("\n".join(lines) + "\n")
 
 
+def read_data(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ids, positions (n, 3), diameters) of a data file written by write_data."""
+    lines = Path(path).read_text().splitlines()
+    rows = np.array([l.split() for l in lines[lines.index("Atoms") + 2:] if l.strip()], dtype=float)
+    return rows[:, 0].astype(np.int64), rows[:, 4:7], rows[:, 2]
+
+
 def frozen_types(y: np.ndarray, d: float, layers: int) -> np.ndarray:
     """Type per grain: the grains whose centre lies below `layers` diameters are frozen."""
     return np.where(y < layers * d, FROZEN, MOBILE)

@@ -31,13 +31,18 @@ def _mesh(a):
     cfg = load_case(run / "case.yaml")
     if cfg.fluid.initial == "poiseuille":
         hb = json.loads((run / "dem" / "bed.json").read_text())["bed_top"] if (run / "dem" / "bed.json").exists() else 0.0
-        write_initial_profile(run / "fluid", poiseuille(cfg, hb))
+        write_initial_profile(run / "fluid", poiseuille(cfg, hb), cfg.fluid.perturbation)
     print(f"meshed {a.run_dir}/fluid")
 
 
 def _settle(a):
     from sedflow.settle import settle
     print(json.dumps(settle(Path(a.run_dir)), indent=2))
+
+
+def _spinup(a):
+    from sedflow.coupling.spinup import spin_up
+    print(json.dumps(spin_up(Path(a.run_dir)), indent=2))
 
 
 def _run(a):
@@ -94,6 +99,9 @@ def main(argv=None) -> int:
     p = sub.add_parser("mesh", help="build the OpenFOAM mesh (blockMesh) and the initial flow")
     p.add_argument("run_dir")
     p.set_defaults(func=_mesh)
+    p = sub.add_parser("spinup", help="flow over the frozen settled bed for fluid.spinup s (the run's fluid/0)")
+    p.add_argument("run_dir")
+    p.set_defaults(func=_spinup)
     p = sub.add_parser("run", help="run the coupled simulation")
     p.add_argument("run_dir")
     p.add_argument("--transport", choices=["library", "files"])

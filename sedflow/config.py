@@ -70,8 +70,19 @@ class Fluid(_Strict):
     # poiseuille: a parabolic profile over the settled bed with the bulk velocity, so a
     # laminar run starts near its steady state instead of spending ~hf^2/nu spinning up
     initial: Literal["rest", "poiseuille"] = "rest"
+    perturbation: float = Field(0.0, ge=0, lt=1, description="random velocity added to the initial "
+                                "flow above the bed, rms as a fraction of its peak (triggers LES turbulence)")
+    spinup: float = Field(0.0, ge=0, description="simulated seconds of flow over the frozen settled bed "
+                          "before the coupled run (`sedflow spinup`); 0: none")
     write_interval: float = Field(0.1, gt=0, description="simulated seconds between OpenFOAM field writes")
     ranks: int = Field(1, ge=1, description="MPI ranks of sedflowFoam (decomposePar: slabs along x)")
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.perturbation > 0 and self.initial != "poiseuille":
+            raise ValueError("perturbation: perturbs the initial profile; set initial: poiseuille "
+                             "(or perturbation: 0)")
+        return self
 
 
 class Placement(_Strict):
@@ -215,9 +226,13 @@ class Output(_Strict):
     progress_interval: float = Field(5.0, gt=0, description="wall seconds between progress lines")
 
 
+REGIMES = ("no motion", "flat bed in motion", "small dune", "vortex dune", "suspended")
+
+
 class CaseConfig(_Strict):
     name: str
     template: str = "box"
+    regime: Literal[REGIMES] | None = Field(None, description="the regime the paper states (regime map)")
     gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
     domain: Domain
     fluid: Fluid
@@ -298,6 +313,10 @@ class CaseConfig(_Strict):
             if name not in forces.FORCES:
                 raise ValueError(f"coupling.forces: unknown force '{name}'; "
                                  f"choose from {sorted(forces.FORCES)}")
+        nx = self.domain.cells[0]
+        if nx % self.fluid.ranks:
+            raise ValueError(f"fluid.ranks: {self.fluid.ranks} ranks cannot divide the {nx} cells along x "
+                             f"into equal slabs; use a divisor of {nx} (domain.cells[0])")
         _check_fits(self)
         return self
 

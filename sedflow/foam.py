@@ -33,8 +33,10 @@ def run_utility(args: list[str], case_dir: Path, log_name: str) -> None:
         raise RuntimeError(f"{args[0]} failed (exit {rc}); log: {log}")
 
 
-def write_initial_profile(case_dir: Path, profile) -> None:
-    """Set 0/U to U_x = profile(y) at the cell centres (OpenFOAM's writeCellCentres gives them)."""
+def write_initial_profile(case_dir: Path, profile, perturbation: float = 0.0, seed: int = 1) -> None:
+    """Set 0/U to U_x = profile(y) at the cell centres (OpenFOAM's writeCellCentres gives
+    them), plus, where the profile is non-zero, random velocities of rms `perturbation`
+    times its peak in each component (the first pressure solve makes them divergence-free)."""
     import foamlib
     import numpy as np
 
@@ -45,6 +47,9 @@ def write_initial_profile(case_dir: Path, profile) -> None:
         (case_dir / "0" / name).unlink(missing_ok=True)
     U = np.zeros_like(C)
     U[:, 0] = profile(C[:, 1])
+    if perturbation > 0:
+        rng = np.random.default_rng(seed)
+        U += (perturbation * U[:, 0].max() * (U[:, 0] > 0))[:, None] * rng.normal(size=U.shape)
     foamlib.FoamFieldFile(case_dir / "0" / "U").internal_field = U
 
 

@@ -271,3 +271,28 @@ def test_parallel_fluid_resumes_from_its_checkpoint(tmp_path):
     timing = run_case(run)                      # longer: resumes at exchange 100, on 2 ranks
     assert timing["resumed_at"] == 100 and timing["exchanges"] == 200
     assert "nProcs : 2" in (run / "fluid" / "log.sedflowFoam").read_text()
+
+
+def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
+    """Case 1a's smoke bed from rest, 0.01 s of flow over the frozen grains: the fields
+    at the end become fluid/0, no later time folder is left, the bed slows the flow
+    inside it, and the coupled run then starts from them."""
+    import foamlib
+    from sedflow.coupling.spinup import spin_up
+    from sedflow.settle import settle
+    run = prepare(tmp_path, "case1a_smoke", "spin", fluid={"initial": "rest", "spinup": 0.01},
+                  coupling={"end_time": 0.001})
+    settle(run)
+    info = spin_up(run)
+    dt = load_case(run / "case.yaml").exchange_interval
+    n = int(np.ceil(0.01 / dt))
+    assert info["exchanges"] == n and info["spinup_seconds"] == pytest.approx(n * dt, rel=1e-6)
+    assert [p.name for p in (run / "fluid").iterdir() if p.name.replace(".", "").isdigit()] == ["0"]
+    U = np.asarray(foamlib.FoamFieldFile(run / "fluid" / "0" / "U").internal_field)
+    bed_top = json.loads((run / "dem" / "bed.json").read_text())["bed_top"]
+    grid_y = np.linspace(0, 0.016, 51)
+    yc = 0.5 * (grid_y[1:] + grid_y[:-1])
+    ux = U[:, 0].reshape(2, 50, 4).mean(axis=(0, 2))  # blockMesh order: x fastest, then y, then z
+    assert ux[yc > bed_top + 0.002].mean() > 0.05 > 10 * ux[yc < bed_top - 0.002].mean()
+    timing = run_case(run)
+    assert timing["exchanges"] == int(np.ceil(0.001 / dt - 1e-9)) and timing["resumed_at"] == 0

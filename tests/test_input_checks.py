@@ -38,6 +38,10 @@ BAD = [
     ("settling", {"fluid.timestep": math.nan}, "fluid.timestep"),
     ("settling", {"fluid.turbulence": "RANS"}, "fluid.turbulence"),
     ("settling", {"fluid.top": "open"}, "fluid.top"),
+    ("case1a", {"fluid.ranks": 3}, "fluid.ranks"),               # 16 cells in x: no equal slabs
+    ("case1a", {"fluid.perturbation": 0.1, "fluid.initial": "rest"}, "perturbation"),
+    ("case1a", {"fluid.spinup": -1.0}, "fluid.spinup"),
+    ("case1a", {"regime": "ripples"}, "regime"),
     ("settling", {"fluid.initial": "turbulent"}, "fluid.initial"),
     ("settling", {"fluid.write_interval": 1e-9}, "fluid.write_interval"),
     ("settling", {"fluid.write_interval": 0}, "fluid.write_interval"),
@@ -145,3 +149,17 @@ def test_binary_catalogue_is_one_line(tmp_path):
 
 def test_count_of_malformed_entries():
     assert len(BAD) + len(FILES) + 1 >= 60
+
+
+def test_more_ranks_than_cores_stops_before_any_solver(tmp_path):
+    import os
+    from sedflow.coupling.driver import run_case
+    from sedflow.coupling.exchange import SolverError
+    from sedflow.case import render
+    cores = len(os.sched_getaffinity(0))
+    ranks = next(n for n in (2, 4, 8, 16, 32, 64) if n > cores)
+    run = tmp_path / "many"
+    render(load_case("config/cases.yaml", "case1a", {"fluid": {"ranks": ranks}}), run)
+    with pytest.raises(SolverError, match=f"fluid.ranks: {ranks} ranks but this job has {cores} cores"):
+        run_case(run)
+    assert not (run / "fluid" / "log.sedflowFoam").exists()

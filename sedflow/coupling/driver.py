@@ -22,6 +22,7 @@ import contextlib
 import fcntl
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -108,6 +109,20 @@ def _lock(path: Path):
     return fh
 
 
+def check_ranks(cfg) -> None:
+    """Before any solver starts: the ranks fit the cores this process may use (SLURM and
+    taskset restrict them) and mpirun is there. The two solvers take turns, so each
+    alone must fit."""
+    cores = len(os.sched_getaffinity(0))
+    for key, n in (("dem.ranks", cfg.dem.ranks), ("fluid.ranks", cfg.fluid.ranks)):
+        if n > cores:
+            raise SolverError(f"{key}: {n} ranks but this job has {cores} cores; lower {key} "
+                              f"or run it where {n} cores are allocated (the SLURM profile asks for them)")
+    if max(cfg.dem.ranks, cfg.fluid.ranks) > 1 and shutil.which("mpirun") is None:
+        raise SolverError("mpirun not found: ranks > 1 need OpenMPI (apt-get install openmpi-bin) "
+                          "or dem.ranks = fluid.ranks = 1")
+
+
 def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -> dict:
     """Run the coupled simulation of a rendered run folder; returns the timing summary.
 
@@ -117,6 +132,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     """
     run_dir = Path(run_dir).resolve()
     cfg = load_case(run_dir / "case.yaml")      # bad input stops here, before any solver
+    check_ranks(cfg)
     out = run_dir / "output"
     out.mkdir(exist_ok=True)
     lock = _lock(out / "run.lock")              # before anything of a live run is touched

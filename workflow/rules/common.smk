@@ -36,3 +36,22 @@ def bed_input(wc):
     if _placement(wc.case) == "bed":
         files.append(f"runs/{wc.case}/dem/bed.data")
     return files
+
+
+def _setting(case, dotted):
+    """A case's setting at the configured scale: the scale's override, else the catalogue's."""
+    sets = config.get("overrides", {}).get(config["scale"], {}).get(case, {})
+    if dotted in sets:
+        return sets[dotted]
+    node = _RESOLVED[case]
+    for part in dotted.split("."):
+        node = node.get(part, {}) if isinstance(node, dict) else {}
+    return node if node != {} else None
+
+
+def couple_input(wc):
+    """The coupled run starts from the mesh's initial flow, or from the spin-up's."""
+    files = [f"runs/{wc.case}/fluid/constant/polyMesh/boundary"]
+    if (_setting(wc.case, "fluid.spinup") or 0) > 0:
+        files.append(f"runs/{wc.case}/output/spinup.json")
+    return files

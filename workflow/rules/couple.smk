@@ -35,12 +35,24 @@ rule mesh:
         "sedflow mesh runs/{wildcards.case}"
 
 
+rule spinup:
+    # flow over the frozen settled bed (fluid.spinup s); its last fields become fluid/0
+    input:
+        "runs/{case}/fluid/constant/polyMesh/boundary",
+    output:
+        "runs/{case}/output/spinup.json",
+    log:
+        "runs/{case}/spinup.log",
+    shell:
+        "sedflow spinup runs/{wildcards.case} > {log} 2>&1"
+
+
 rule couple:
     # timing.json marks a finished run. The records (output/particles.h5, fluid.h5) are
     # not declared outputs: Snakemake would delete them before rerunning a killed run,
     # which instead resumes from its last checkpoint and appends to them.
     input:
-        "runs/{case}/fluid/constant/polyMesh/boundary",
+        couple_input,
     output:
         "runs/{case}/output/timing.json",
     log:

@@ -1,0 +1,95 @@
+"""Spin-up: the flow over the settled bed with every grain frozen, before the coupled run
+(the paper's Case 2b: 20 flow-through times, so the LES is developed when the grains are
+let go).
+
+`sedflow spinup RUN` runs sedflowFoam for `fluid.spinup` simulated seconds with the
+coupled run's own drag law and averaging, the grains held at rest in their settled
+positions (the fluid sees their solid fraction and their drag toward zero velocity;
+LIGGGHTS does not run), then makes the final fields the coupled run's initial fields
+(fluid/0) and writes output/spinup.json. It is all or nothing: fluid/0 changes only
+when the spin-up has finished.
+"""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sedflow.bed import read_data
+from sedflow.config import load_case
+from sedflow.coupling.coupler import Coupler
+from sedflow.coupling.driver import check_ranks
+from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time
+from sedflow.coupling.mesh import Grid
+from sedflow.foam import run_utility
+
+
+@dataclass
+class FrozenBed:
+    """The settled grains as the coupler reads them, at rest."""
+    ids: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    radius: np.ndarray
+
+
+def _time_dirs(case: Path) -> list[Path]:
+    def t(p):
+        try:
+            return float(p.name)
+        except ValueError:
+            return None
+    return sorted((p for p in case.iterdir() if p.is_dir() and t(p) not in (None, 0.0)), key=t)
+
+
+def spin_up(run_dir: Path) -> dict:
+    run_dir = Path(run_dir).resolve()
+    cfg = load_case(run_dir / "case.yaml")
+    if cfg.fluid.spinup <= 0:
+        raise ValueError(f"{run_dir}: fluid.spinup is 0; set the seconds of spin-up in the case")
+    check_ranks(cfg)
+    fluid_dir, out = run_dir / "fluid", run_dir / "output"
+    out.mkdir(exist_ok=True)
+    ids, x, d = read_data(run_dir / "dem" / "bed.data")
+    bed = FrozenBed(ids, x, np.zeros_like(x), d / 2)
+    n = math.ceil(cfg.fluid.spinup / cfg.exchange_interval - 1e-9)
+    set_start_time(fluid_dir, 0)
+    if cfg.fluid.ranks > 1:
+        run_utility(["decomposePar", "-force"], fluid_dir, "log.decomposePar")
+    wall0 = time.monotonic()
+    fluid = FluidSolver(fluid_dir, fluid_dir / "log.spinup", cfg.coupling.timeout, cfg.fluid.ranks)
+    try:
+        with fluid:
+            flow = fluid.start()
+            grid = Grid.from_cells(fluid.centres, fluid.volumes, np.zeros(3), np.array(cfg.domain.size),
+                                   cfg.domain.periodic)
+            coupler = Coupler(cfg, grid)
+            for k in range(1, n + 1):
+                flow = fluid.step(k, coupler.to_mesh(bed, flow))
+            t_end = fluid.checkpoint()
+    finally:
+        remove_exchange_dir(fluid_dir / "exchange")
+    if cfg.fluid.ranks > 1:
+        run_utility(["reconstructPar", "-latestTime"], fluid_dir, "log.reconstructPar")
+        for p in fluid_dir.glob("processor*"):
+            shutil.rmtree(p)
+    # the last fields become the initial ones; every later folder goes (the coupled run
+    # starts at 0 and a stale time folder would shadow its own writes)
+    dirs = _time_dirs(fluid_dir)
+    last = dirs[-1]
+    for f in last.iterdir():
+        if f.is_file():
+            shutil.copy2(f, fluid_dir / "0" / f.name)
+    for p in dirs:
+        shutil.rmtree(p)
+    umax = float(np.abs(flow.U[:, 0]).max())
+    info = {"spinup_seconds": t_end, "exchanges": n, "wall_seconds": time.monotonic() - wall0,
+            "flow_through_times": t_end * float(np.mean(flow.U[:, 0])) / cfg.domain.size[0],
+            "max_Ux": umax, "fields_from": last.name}
+    (out / "spinup.json").write_text(json.dumps(info, indent=2) + "\n")
+    return info
