@@ -32,6 +32,13 @@ rule validate_case1:
         "results/case1_report.html",
 
 
+rule validate_dunes:
+    # the dune cases of the scale (laptop: reduced) and their metrics; validate_all adds
+    # them to the report with Table 3, Fig. 7, 10 and the regime map (which needs Case 1 too)
+    input:
+        expand("results/{case}/metrics.json", case=config["dune_series"][config["scale"]]),
+
+
 rule validate_smoke:
     # a tiny Case 1 through the whole pipeline (the test suite runs it)
     input:

@@ -36,6 +36,10 @@ TABLE3 = {
 }
 
 
+# the paper's run lengths (Case 2b: the authors' endTime; 2a: ~1000 bulk time units)
+PAPER_DURATION = {"small_dune": 35.0, "vortex_dune": 50.0}
+
+
 def column_grid(lx: float, ly: float, lz: float, nx: int, ny: int) -> Grid:
     """A (nx, ny, 1) rectilinear grid, periodic in x and z, for span-averaged fields."""
     ex, ey = np.linspace(0, lx, nx + 1), np.linspace(0, ly, ny + 1)
@@ -137,22 +141,61 @@ def dune_metrics(s: dict, ub: float, reference: dict, reduced: bool) -> dict:
     }
 
 
+def transport_stage(run_dir: Path, c: dict, t_start: float | None = None) -> dict:
+    """The grain flux and the bed's Shields number of a run, over its steady window:
+    q* = qp / (ug dp) with qp of Eq. 9, and Phi = u_tau^2 / ug^2 with the bed shear
+    stress tau_b = rho u_tau^2 the x-momentum the fluid loses to the grains per unit bed
+    area (output/fluid.h5 `drag_x` integrated over y): in a periodic channel at steady
+    state that is the bed's whole share of the driving force, whatever the bed's shape."""
+    from sedflow.analysis.case1 import galileo, sediment_flux
+    (lx, _, lz), p, f = c["domain"]["size"], c["particles"], c["fluid"]
+    dp = p["diameter"]
+    with h5py.File(run_dir / "output" / "particles.h5") as h:
+        t, vx = h["time"][:], h["v"][:, :, 0]
+    qp = sediment_flux(vx, dp, lx, lz)
+    ug = galileo(dp, p["density"], f["rho"], f["nu"]) * f["nu"] / dp
+    out = {"qp": float(qp[steady_mask(t, t_start)].mean()), "ug": ug}
+    fluid_h5 = run_dir / "output" / "fluid.h5"
+    if fluid_h5.exists():
+        with h5py.File(fluid_h5) as h:
+            tf, drag, edges = h["time"][:], h["drag_x"][:], h["y_edges"][:]
+        tau_b = float((drag[steady_mask(tf, t_start)] * np.diff(edges)).sum(axis=1).mean())
+        out.update(tau_b=tau_b, phi=tau_b / f["rho"] / ug ** 2)
+    return out
+
+
 def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
                 t_start: float | None = None) -> dict:
     """Analyse run_dir/output/particles.h5 (every grain, the frozen ones are bed too);
-    write out_dir/metrics.json and dunes.h5 (x, time, h and the scalars)."""
+    write out_dir/metrics.json and dunes.h5 (x, time, h and the scalars). The speed scale
+    ub is the bulk velocity over the flow depth, ub = Ubar Ly / hf (mean_velocity is
+    the domain average), hf = Ly - the mean interface height. A run shorter than its
+    case's end_time (a reduced one) is compared for the record only."""
     import yaml
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     c = yaml.safe_load((run_dir / "case.yaml").read_text())
     with h5py.File(run_dir / "output" / "particles.h5") as f:
         t, x, r = f["time"][:], f["x"][:], f["radius"][:]
     a = analyse_dunes(x, t, r, c["domain"]["size"], c["particles"]["diameter"], t_start=t_start)
-    m = dune_metrics(a["scalars"], c["fluid"]["mean_velocity"], TABLE3[kind], reduced)
+    s = a["scalars"]
+    ly = c["domain"]["size"][1]
+    s["ub"] = c["fluid"]["mean_velocity"] * ly / (ly - s["mean_height"])
+    s.update(transport_stage(run_dir, c, t_start))
+    reduced = reduced or float(t[-1]) < 0.99 * PAPER_DURATION[kind]
+    m = dune_metrics(s, s["ub"], TABLE3[kind], reduced)
+    m["simulated_time"] = metric(float(t[-1]), PAPER_DURATION[kind], 0.01, "s")
+    # Fig. 10: q* against the Wong-Parker curve at the measured Phi (a figure, not a table)
+    from sedflow.analysis.transport import wong_parker
+    q_ref = float(wong_parker(s["phi"])) if "phi" in s else None
+    m["transport_rate_q_star"] = None if q_ref is None else metric(s["qp"] / (s["ug"] * s["dp"]), q_ref, 0.5 if q_ref > 0 else 1e-3, "-",
+                                        absolute=not q_ref > 0, report_only=True, phi=s.get("phi"),
+                                        reference_source="Wong & Parker (2006) at the measured Phi")
+    m = {k: v for k, v in m.items() if v is not None}
     out_dir.mkdir(parents=True, exist_ok=True)
     with h5py.File(out_dir / "dunes.h5", "w") as f:
         for name in ("x", "time", "h"):
             f[name] = a[name]
-        for k, v in a["scalars"].items():
+        for k, v in s.items():
             f.attrs[k] = v
     (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
     return m

@@ -223,17 +223,19 @@ def table2_figure(table: pd.DataFrame, out_dir: Path) -> Path:
 
 
 def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
-    """Every Case 1 figure from the cases present in results_dir; returns name -> PNG path
-    (empty when there is no Case 1 result)."""
+    """Every figure whose results are present in results_dir (Case 1 here, the dunes and
+    the regime map in figures_dunes); returns name -> PNG path."""
+    from sedflow.analysis.figures_dunes import make_dune_figures
     cases, out_dir = load_results(results_dir), Path(out_dir)
+    out = make_dune_figures(results_dir, out_dir)
     if not cases:
-        return {}
+        return out
     return {"fig3a_flux": fig3a(cases, out_dir), "fig4a_mobile_layer": fig4a(cases, out_dir),
             "fig5a_velocity": fig5a(cases, out_dir),
             "fig5b_velocity_normalised": fig5b(cases, out_dir),
             "fig_qp_time": fig_qp_time(cases, out_dir),
             "fig_drag_profile": fig_drag_profile(cases, out_dir),
-            "table2": table2_figure(table2_comparison(cases), out_dir)}
+            "table2": table2_figure(table2_comparison(cases), out_dir), **out}
 
 
 if __name__ == "__main__":      # python -m sedflow.analysis.figures RESULTS_DIR OUT_DIR

@@ -121,17 +121,21 @@ def regime_figure(points: dict[str, dict], out_png: Path) -> Path:
     colours = dict(zip(REGIMES, plt.cm.viridis(np.linspace(0, 0.9, len(REGIMES)))))
     fig, ax = plt.subplots(figsize=(6, 4.5))
     ga = np.logspace(-0.5, 2, 100)
-    for hf in sorted({round(p["hf_over_dp"]) for p in points.values()}):
+    # the threshold depends on hf/dp: one band per family of depths (to the nearest 10 dp)
+    for hf in sorted({max(10, 10 * round(p["hf_over_dp"] / 10)) for p in points.values()}):
         lo, hi = (threshold_re(ga, hf, PHI_CRITICAL[0] + s * PHI_CRITICAL[1]) for s in (-1, 1))
         ax.fill_betweenx(ga, lo, hi, color="0.85", alpha=0.5, lw=0)
         ax.plot(threshold_re(ga, hf), ga, color="0.5", lw=0.8)
-        ax.annotate(f"hf = {hf} dp", (threshold_re(ga[-1], hf), ga[-1]), fontsize=6, color="0.4")
+        g_label = math.sqrt(6 * 2e4 / PHI_CRITICAL[0]) / hf     # where the line crosses Re 2e4
+        if ga[0] < g_label < ga[-1]:
+            ax.annotate(f"hf = {hf} dp", (2e4, g_label), fontsize=6, color="0.4", rotation=25)
     for name, p in points.items():
         edge = {} if p["regime"] is None else {"edgecolor": "k", "lw": 0.4}
         ax.scatter(p["Re"], p["Ga"], marker=MARKERS[p["regime"]], s=40,
                    color=colours.get(p["paper_regime"], "k"), zorder=3, **edge)
-        ax.annotate(name.replace("case", ""), (p["Re"], p["Ga"]), fontsize=6,
-                    xytext=(3, 3), textcoords="offset points")
+        if "_" not in name or name.endswith("_laptop"):     # variants sit on their base case
+            ax.annotate(name.replace("case", ""), (p["Re"], p["Ga"]), fontsize=6,
+                        xytext=(3, 3), textcoords="offset points")
     for r in REGIMES:
         ax.scatter([], [], marker="s", color=colours[r], label=f"paper: {r}")
     for r, m in MARKERS.items():
@@ -157,3 +161,9 @@ def write_regime_map(catalogue_path: Path, results: Path, out_dir: Path) -> dict
     (out_dir / "regime.json").write_text(json.dumps(points, indent=2) + "\n")
     regime_figure(points, out_dir / "fig2_regime_map.png")
     return points
+
+
+if __name__ == "__main__":      # python -m sedflow.analysis.regime CATALOGUE RESULTS_DIR OUT_DIR
+    import sys
+    for name, p in write_regime_map(*sys.argv[1:4]).items():
+        print(f"{name}: Re {p['Re']:.4g}, Ga {p['Ga']:.3g}, shown {p['regime']}, paper {p['paper_regime']}")

@@ -14,6 +14,7 @@ import jinja2
 
 import sedflow
 from sedflow.analysis.figures import FIGURES, make_figures
+from sedflow.analysis.figures_dunes import FIGURES as DUNE_FIGURES
 
 TEMPLATE = Path(__file__).resolve().parent.parent / "templates" / "report" / "report.html.j2"
 TIMING_KEYS = ("transport", "exchanges", "loop_wall_seconds", "total_wall_seconds",
@@ -92,7 +93,8 @@ def figure_entries(figures_dir: Path) -> list[dict]:
     """Every known figure present in figures_dir as {name, caption, reference, src}."""
     return [{"name": name, "caption": cap, "reference": ref,
              "src": embed_png(figures_dir / f"{name}.png")}
-            for name, (cap, ref) in FIGURES.items() if (figures_dir / f"{name}.png").is_file()]
+            for name, (cap, ref) in {**FIGURES, **DUNE_FIGURES}.items()
+            if (figures_dir / f"{name}.png").is_file()]
 
 
 def render(context: dict) -> str:

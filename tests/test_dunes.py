@@ -1,4 +1,5 @@
 """Dune analysis on synthetic beds of spheres with a known surface h(x, t)."""
+import json
 import math
 
 import numpy as np
@@ -78,3 +79,68 @@ def test_space_time_figure(tmp_path):
         f.attrs["dp"] = DP
     png = dunes.space_time_figure(tmp_path / "dunes.h5", tmp_path / "fig7.png")
     assert png.stat().st_size > 1000
+
+
+def test_write_dunes_on_a_synthetic_run(tmp_path):
+    """A run folder by hand: a sinusoidal bed (2 dp) of 1 s, every grain moving at
+    vx = 0.01 m/s, and a fluid record whose drag_x integrates to tau_b = 0.05 Pa.
+    q* = qp / (ug dp), qp = pi dp^3 n vx / (6 Lx Lz), ug = sqrt(1.5 g dp);
+    Phi = tau_b / (rho ug^2); ub = Ubar Ly / (Ly - mean height)."""
+    import h5py
+    import yaml
+    run = tmp_path / "run"
+    (run / "output").mkdir(parents=True)
+    t = np.linspace(0.0, 1.0, 11)
+    x = records(2 * DP, LX / 2, 0.0, t)
+    n = x.shape[1]
+    cfg = {"domain": {"size": [LX, LY, LZ]}, "particles": {"diameter": DP, "density": 2500.0},
+           "fluid": {"rho": 1000.0, "nu": 1e-6, "mean_velocity": 0.2}}
+    (run / "case.yaml").write_text(yaml.safe_dump(cfg))
+    with h5py.File(run / "output" / "particles.h5", "w") as f:
+        f["time"], f["x"], f["radius"] = t, x, np.full(n, DP / 2)
+        v = np.zeros_like(x)
+        v[:, :, 0] = 0.01
+        f["v"] = v
+    edges = np.linspace(0, LY, 13)
+    with h5py.File(run / "output" / "fluid.h5", "w") as f:
+        f["time"], f["y_edges"] = t, edges
+        drag = np.zeros((len(t), 12))
+        drag[:, 2] = 0.05 / np.diff(edges)[2]          # all of tau_b in one layer
+        f["drag_x"] = drag
+    m = dunes.write_dunes(run, tmp_path / "res", "small_dune")
+    ug = math.sqrt(1.5 * 9.81 * DP)
+    qp = math.pi * DP ** 3 * n * 0.01 / (6 * LX * LZ)
+    q = m["transport_rate_q_star"]
+    assert q["value"] == pytest.approx(qp / (ug * DP), rel=1e-12)
+    assert q["phi"] == pytest.approx(0.05 / (1000 * ug ** 2), rel=1e-12)
+    assert m["simulated_time"]["value"] == 1.0 and m["dune_height_over_dp"]["report_only"]
+    assert m["dune_height_over_dp"]["value"] == pytest.approx(2.0, rel=0.06)
+    with h5py.File(tmp_path / "res" / "dunes.h5") as f:
+        h = float(f.attrs["mean_height"])
+        assert f.attrs["ub"] == pytest.approx(0.2 * LY / (LY - h), rel=1e-12)
+    assert json.loads((tmp_path / "res" / "metrics.json").read_text()) == m
+
+
+def test_dune_figures_and_report(tmp_path):
+    """Fig. 7, Fig. 10, Table 3 and the regime map from synthetic results, in the report,
+    the reduced run labelled so."""
+    from sedflow.analysis.figures_dunes import make_dune_figures, table3_comparison, load_dune_results
+    from sedflow.analysis.regime import write_regime_map
+    from sedflow.analysis.report import make_report
+    test_write_dunes_on_a_synthetic_run(tmp_path)
+    results = tmp_path / "results"
+    results.mkdir(exist_ok=True)
+    (tmp_path / "res").rename(results / "case2a_laptop")
+    write_regime_map("config/cases.yaml", results, results / "regime_map")
+    figs = make_dune_figures(results, tmp_path / "figs")
+    assert sorted(figs) == ["fig10_transport", "fig2_regime_map", "fig7_space_time", "table3"]
+    assert all(p.stat().st_size > 1000 for p in figs.values())
+    t = table3_comparison(load_dune_results(results))
+    assert list(t["case"].unique()) == ["case2a_laptop (reduced)"] and len(t) == 3
+    assert t.loc[t.quantity == "height/dp", "DNS"].item() == "2"
+    regime = json.loads((results / "regime_map" / "regime.json").read_text())
+    assert regime["case2a_laptop"]["regime"] == "small dune" and regime["case2b"]["regime"] is None
+    html = make_report(results, tmp_path / "report.html", tmp_path / "runs", tmp_path / "figs").read_text()
+    for name in figs:
+        assert f'id="{name}"' in html
+    assert "case2a_laptop" in html

@@ -2,6 +2,10 @@
 catalogue: config/cases.yaml
 scale: laptop          # laptop | paper
 case1_series: [case1a, case1b, case1c, case1d, case1e, case1f, case1g]
+# the dune cases of each scale (laptop: the reduced entries, labelled reduced in the report)
+dune_series:
+  laptop: [case2a_laptop, case2b_laptop]
+  paper: [case2a, case2b]
 # reports: results/<name>.html from the results of these cases
 reports:
   report: [settling, cloud, packed_bed, case1a, case1b, case1c, case1d, case1e, case1f, case1g]

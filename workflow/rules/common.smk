@@ -55,3 +55,8 @@ def couple_input(wc):
     if (_setting(wc.case, "fluid.spinup") or 0) > 0:
         files.append(f"runs/{wc.case}/output/spinup.json")
     return files
+
+
+def ranks(wc):
+    """Cores a coupled job needs: its solvers take turns, so the larger rank count."""
+    return max(_setting(wc.case, "dem.ranks") or 1, _setting(wc.case, "fluid.ranks") or 1)

@@ -41,6 +41,13 @@ rule spinup:
         "runs/{case}/fluid/constant/polyMesh/boundary",
     output:
         "runs/{case}/output/spinup.json",
+    # the cores its solvers start on: local runs reserve them (threads), a SLURM job asks
+    # for one task per rank (mpirun inside the job starts on the allocation)
+    threads: ranks
+    resources:
+        tasks=ranks,
+        cpus_per_task=1,
+        mpi="mpirun",
     log:
         "runs/{case}/spinup.log",
     shell:
@@ -55,6 +62,13 @@ rule couple:
         couple_input,
     output:
         "runs/{case}/output/timing.json",
+    # the cores its solvers start on: local runs reserve them (threads), a SLURM job asks
+    # for one task per rank (mpirun inside the job starts on the allocation)
+    threads: ranks
+    resources:
+        tasks=ranks,
+        cpus_per_task=1,
+        mpi="mpirun",
     log:
         "runs/{case}/couple.log",
     shell:

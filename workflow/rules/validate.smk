@@ -3,6 +3,7 @@
 
 wildcard_constraints:
     case1=r"case1[a-g][A-Za-z0-9_]*",
+    case2=r"case2[ab][A-Za-z0-9_]*",
 
 
 rule settling_metrics:
@@ -42,9 +43,39 @@ rule case1_metrics:
         "sedflow case1-metrics runs/{wildcards.case1} results/{wildcards.case1}"
 
 
+rule dune_metrics:
+    # bed forms: h(x, t), height, wavelength, migration speed, q* and Phi (Table 3, Fig. 7, 10)
+    input:
+        "runs/{case2}/output/timing.json",
+    output:
+        "results/{case2}/metrics.json",
+        "results/{case2}/dunes.h5",
+    params:
+        kind=lambda wc: _setting(wc.case2, "regime").replace(" ", "_"),
+    shell:
+        "sedflow dune-metrics runs/{wildcards.case2} results/{wildcards.case2} --kind {params.kind}"
+
+
+def dune_series():
+    return config["dune_series"][config["scale"]]
+
+
+rule regime_map:
+    # Fig. 2: every bed case of the catalogue in (Re, Ga); the run cases marked with the
+    # regime their results show
+    input:
+        expand("results/{case}/metrics.json", case=config["case1_series"] + dune_series()),
+    output:
+        "results/regime_map/regime.json",
+        "results/regime_map/fig2_regime_map.png",
+    shell:
+        "python -m sedflow.analysis.regime {config[catalogue]} results results/regime_map"
+
+
 def report_inputs(wc):
-    cases = config["reports"][wc.name]
-    return [f"results/{c}/metrics.json" for c in cases] + [f"runs/{c}/output/timing.json" for c in cases]
+    cases = config["reports"][wc.name] + (dune_series() if wc.name == "report" else [])
+    extra = ["results/regime_map/regime.json"] if wc.name == "report" else []
+    return [f"results/{c}/metrics.json" for c in cases] + [f"runs/{c}/output/timing.json" for c in cases] + extra
 
 
 rule report:

@@ -1,0 +1,143 @@
+"""Case 2 and regime figures against Sun & Xiao (2016): Fig. 2 (regime map), Fig. 7
+(space-time plots of h'), Fig. 10 (transport rate against Phi) and Table 3 side by side,
+from results/case2*/{dunes.h5,metrics.json} and results/regime_map/regime.json. Works with
+any subset; a reduced run is labelled so on every figure."""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from sedflow.analysis.dunes import space_time_figure  # noqa: E402
+from sedflow.analysis.transport import meyer_peter_mueller, wong_parker  # noqa: E402
+
+FIGURES = {
+    "fig2_regime_map": ("Every bed case of the catalogue in the (Re_bulk, Ga) plane; marker: the "
+                        "regime the run's own results show (rules in analysis/regime.py), colour: "
+                        "the regime the paper states; grey: threshold of motion.",
+                        "Sun & Xiao (2016) Fig. 2 (after Ouriemi et al. 2009); threshold "
+                        "Phi_Pois = 0.12 +- 0.03 (Eq. 7, Aussillous et al. 2013)."),
+    "fig7_space_time": ("Space-time plot of the interface fluctuation h'(x, t)/dp (span-averaged "
+                        "eps_s = 0.1), one panel per dune case.",
+                        "Sun & Xiao (2016) Fig. 7; Kidanemariam & Uhlmann (2014a)."),
+    "fig10_transport": ("Transport rate q* = qp/(ug dp) of the dune cases against the bed's Shields "
+                        "number Phi = tau_b/(rho ug^2), tau_b from the fluid's momentum loss to the "
+                        "grains.",
+                        "Sun & Xiao (2016) Fig. 10: Meyer-Peter & Mueller 8 (Phi - 0.047)^1.5, "
+                        "Wong & Parker (2006) 3.97 (Phi - 0.0495)^1.5."),
+    "table3": ("Dune height, wavelength and migration speed: ours beside the paper's CFD-DEM, "
+               "DNS and experiments.", "Sun & Xiao (2016) Table 3."),
+}
+
+# Table 3 of Sun & Xiao (2016): (CFD-DEM, DNS, experiment)
+TABLE3_ROWS = {
+    "small_dune": {"height/dp": ("2", "2", "2.5"), "wavelength/dp": ("156", "140", "130"),
+                   "celerity/ub": ("0.004", "0.011", "0.0024-0.01")},
+    "vortex_dune": {"height/dp": ("7", "5", "4-8"), "wavelength/dp": ("156", "153.6", "150"),
+                    "celerity/ub": ("0.016", "0.035", "0.01-0.03")},
+}
+METRIC_OF = {"height/dp": "dune_height_over_dp", "wavelength/dp": "wavelength_over_dp",
+             "celerity/ub": "celerity_over_ub"}
+
+
+def _kind(metrics: dict) -> str:
+    ref = metrics["dune_height_over_dp"]["reference"]
+    return "small_dune" if ref < 4 else "vortex_dune"
+
+
+def _reduced(metrics: dict) -> bool:
+    t = metrics.get("simulated_time")
+    return bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))
+
+
+def load_dune_results(results_dir: Path) -> list[dict]:
+    out = []
+    for f in sorted(Path(results_dir).glob("*/dunes.h5")):
+        m = json.loads((f.parent / "metrics.json").read_text())
+        out.append({"name": f.parent.name, "h5": f, "metrics": m, "kind": _kind(m), "reduced": _reduced(m)})
+    return out
+
+
+def _label(c) -> str:
+    return c["name"] + (" (reduced)" if c["reduced"] else "")
+
+
+def _save(fig, out_dir: Path, name: str) -> Path:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(out_dir / f"{name}.{ext}", dpi=150)
+    plt.close(fig)
+    return out_dir / f"{name}.png"
+
+
+def fig7(cases, out_dir: Path) -> Path:
+    """One space-time panel per dune case, composed from each case's own plot."""
+    import matplotlib.image as mpimg
+    pngs = [space_time_figure(c["h5"], out_dir / f"fig7_{c['name']}.png") for c in cases]
+    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), squeeze=False)
+    for ax, c, png in zip(axes[0], cases, pngs):
+        ax.imshow(mpimg.imread(png))
+        ax.set_title(_label(c), fontsize=9)
+        ax.axis("off")
+    return _save(fig, out_dir, "fig7_space_time")
+
+
+def fig10(cases, out_dir: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(5, 4))
+    phi = np.linspace(0.0, 0.6, 200)
+    ax.plot(phi, meyer_peter_mueller(phi), "k--", label="Meyer-Peter & Mueller")
+    ax.plot(phi, wong_parker(phi), "k:", label="Wong & Parker (2006)")
+    for c in cases:
+        q = c["metrics"].get("transport_rate_q_star")
+        if q:
+            ax.scatter(q["phi"], q["value"], marker="^" if c["kind"] == "small_dune" else "D",
+                       facecolor="none" if c["reduced"] else "C0", edgecolor="C0", label=_label(c))
+    ax.set(xlabel=r"$\Phi$", ylabel=r"$q^* = q_p/(u_g d_p)$", yscale="symlog")
+    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.legend(fontsize=7)
+    return _save(fig, out_dir, "fig10_transport")
+
+
+def table3_comparison(cases) -> pd.DataFrame:
+    rows = []
+    for c in cases:
+        for quantity, (cfd_dem, dns, exp) in TABLE3_ROWS[c["kind"]].items():
+            m = c["metrics"][METRIC_OF[quantity]]
+            rows.append({"case": _label(c), "quantity": quantity, "ours": m["value"],
+                         "paper CFD-DEM": cfd_dem, "DNS": dns, "experiment": exp})
+    return pd.DataFrame(rows)
+
+
+def table3_figure(table: pd.DataFrame, out_dir: Path) -> Path:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out_dir / "table3.csv", index=False, float_format="%.4g")
+    fig, ax = plt.subplots(figsize=(9, 0.6 + 0.35 * (len(table) + 1)))
+    ax.axis("off")
+    cells = [[v if isinstance(v, str) else f"{v:.3g}" for v in row] for row in table.values]
+    tab = ax.table(cellText=cells, colLabels=list(table.columns), loc="center")
+    tab.auto_set_font_size(False)
+    tab.set_fontsize(8)
+    return _save(fig, out_dir, "table3")
+
+
+def make_dune_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
+    """The figures whose inputs are present in results_dir; name -> PNG."""
+    results_dir, out_dir = Path(results_dir), Path(out_dir)
+    out = {}
+    regime_png = results_dir / "regime_map" / "fig2_regime_map.png"
+    if regime_png.exists():
+        out_dir.mkdir(parents=True, exist_ok=True)
+        out["fig2_regime_map"] = Path(shutil.copy2(regime_png, out_dir / "fig2_regime_map.png"))
+    cases = load_dune_results(results_dir)
+    if cases:
+        out.update(fig7_space_time=fig7(cases, out_dir), fig10_transport=fig10(cases, out_dir),
+                   table3=table3_figure(table3_comparison(cases), out_dir))
+    return out
