@@ -154,6 +154,48 @@ cases:
     coupling: {end_time: 0.8, dem_steps_per_exchange: 50}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
+  # ---- Case 3, suspended load (paper Table 1, section 4.4, Figs. 11-18) ----
+  # LES (kEqn) in an open channel (free-slip top) over a ~10 dp bed, Re 48,000, Ga 42.9,
+  # the flow spun up for 20 flow-through times (20 Lx/ub = 3 s) over the frozen bed.
+  # Table 1 wins over the authors' transport-suspended input where they differ (theirs:
+  # 121.25 mm long, mesh 140 x 65 x 60 graded 10 in y, kn 2000 with damping 56000, mu 0.1).
+  # mean_velocity = ub hf / Ly with hf ~ 35 mm (bed 5 mm): 0.7 for ub 0.8 m/s.
+  case3:
+    regime: suspended
+    domain: {size: [0.12, 0.04, 0.06], cells: [120, 65, 60]}
+    fluid: {nu: 1.0e-6, mean_velocity: 0.7, timestep: auto, turbulence: LES, top: slip,
+            initial: poiseuille, perturbation: 0.1, spinup: 3.0, write_interval: 0.5, ranks: 60}
+    particles:
+      diameter: 0.0005
+      density: 2650.0
+      count: 330000
+      frozen_layers: 2
+      placement: {kind: bed, region: [0, 0.12, 0, 0.04, 0, 0.06]}
+    contact: {stiffness: 200.0, restitution: 0.01, friction: 0.6}
+    dem: {timestep: auto, transport: files, ranks: 60}
+    coupling: {scheme: sedifoam, dem_steps_per_exchange: 100, drag: syamlal_obrien, end_time: 10.0}
+    output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
+  # Fig. 16: the transport rate over a velocity sweep, ub 0.3, 0.5, 0.8, 1.0, 1.2 m/s
+  # (mean_velocity = 0.875 ub): cases case3_Ubar0.2625 ... case3_Ubar1.05.
+  case3_sweep:
+    extends: case3
+    sweep: {fluid.mean_velocity: [0.2625, 0.4375, 0.7, 0.875, 1.05]}
+    sweep_label: Ubar
+  # Laptop version (REDUCED, never held against the paper's numbers): the whole chain
+  # (spin-up, LES over a mobile bed, suspension) in <= 45 min on 2 cores. Reductions:
+  # box 120 x 40 x 60 -> 60 x 20 x 8 mm, bed 10 -> 4.5 dp (10,000 grains, not 330,000),
+  # mesh 40 x 40 x 6 (LES far coarser than the paper's), kn 200 -> 20 N/m (dt = tc/50 =
+  # 7.3e-6 s), 40 DEM steps per exchange, spin-up 2 flow-through times (0.13 s), 0.5 s run.
+  case3_laptop:
+    extends: case3
+    domain: {size: [0.06, 0.02, 0.008], cells: [40, 40, 6]}
+    fluid: {mean_velocity: 0.79, spinup: 0.13, ranks: 1}
+    particles: {count: 10000, placement: {kind: bed, region: [0, 0.06, 0, 0.02, 0, 0.008]}}
+    contact: {stiffness: 20.0}
+    dem: {ranks: 1, transport: library}
+    coupling: {end_time: 0.5, dem_steps_per_exchange: 40}
+    output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
+
   # Flow through a fixed bed (frozen simple cubic lattice, eps_s = 0.393) at Re_p ~ 0.1:
   # the driving pressure gradient must be the drag law's (here Ergun) over the bed.
   packed_bed:

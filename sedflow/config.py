@@ -456,6 +456,16 @@ def read_yaml(path: Path):
 
 
 def load_catalogue(path: Path) -> dict[str, dict]:
+    """Every case of a catalogue, resolved (`extends`, defaults, sweeps expanded)."""
+    return read_catalogue(path)[0]
+
+
+def sweeps(path: Path) -> dict[str, list[str]]:
+    """Each sweep entry of a catalogue and the names of its cases (Snakemake targets)."""
+    return read_catalogue(path)[1]
+
+
+def read_catalogue(path: Path) -> tuple[dict[str, dict], dict[str, list[str]]]:
     doc = read_yaml(path) or {}
     if not isinstance(doc, dict):
         raise ConfigError(f"{path}: the catalogue must be a mapping with keys 'defaults' and 'cases'")
@@ -479,7 +489,42 @@ def load_catalogue(path: Path) -> dict[str, dict]:
         if base not in cases or base in seen:
             raise ConfigError(f"{path}: case '{name}': extends: no case '{base}' (or a cycle)")
         return _merge(resolve(base, seen + (name,)), entry)
-    return {n: resolve(n) for n in cases if not n.startswith("_")}
+    out, families = {}, {}
+    for n in cases:
+        if n.startswith("_"):
+            continue
+        entry = resolve(n)
+        if "sweep" in entry:
+            members = expand_sweep(path, n, entry)
+            out.update(members)
+            families[n] = list(members)
+        else:
+            out[n] = entry
+    return out, families
+
+
+def expand_sweep(path, name: str, entry: dict) -> dict[str, dict]:
+    """A `sweep: {dotted.key: [v1, v2, ...]}` entry is the series of cases
+    <name>_<label><v> (label: `sweep_label`, else the key's last part), each the entry with
+    that one key set; the entry itself is not a case."""
+    sweep = entry.get("sweep")
+    if not (isinstance(sweep, dict) and len(sweep) == 1):
+        raise ConfigError(f"{path}: case '{name}': sweep must map one setting to its values, "
+                          "e.g. sweep: {fluid.mean_velocity: [0.3, 0.5, 0.8]}")
+    (key, values), = sweep.items()
+    if not (isinstance(values, list) and values and len(set(map(str, values))) == len(values)):
+        raise ConfigError(f"{path}: case '{name}': sweep: {key} needs a list of distinct values")
+    label = entry.get("sweep_label") or key.split(".")[-1]
+    base = {k: v for k, v in entry.items() if k not in ("sweep", "sweep_label")}
+    out = {}
+    for v in values:
+        node = over = {}
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = v
+        out[f"{name}_{label}{v}"] = _merge(base, over)
+    return out
 
 
 def _merge(base: dict, over: dict) -> dict:

@@ -294,5 +294,9 @@ def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
     yc = 0.5 * (grid_y[1:] + grid_y[:-1])
     ux = U[:, 0].reshape(2, 50, 4).mean(axis=(0, 2))  # blockMesh order: x fastest, then y, then z
     assert ux[yc > bed_top + 0.002].mean() > 0.05 > 10 * ux[yc < bed_top - 0.002].mean()
+    with h5py.File(run / "output" / "spinup_fluid.h5") as f:   # every 20 exchanges
+        assert f["UU"].shape == (n // 20, 50, 6) and f["U"].shape == (n // 20, 50, 3)
+        np.testing.assert_allclose(f["U"][:, :, 0], f["Ux"][:], rtol=1e-12)
+        assert f["time"][-1] == pytest.approx(n // 20 * 20 * dt, rel=1e-9)
     timing = run_case(run)
     assert timing["exchanges"] == int(np.ceil(0.001 / dt - 1e-9)) and timing["resumed_at"] == 0

@@ -1,9 +1,10 @@
 """Records of a coupled run in HDF5: output/particles.h5 and output/fluid.h5.
 
 fluid.h5, one row per record: time, and x-z plane averages per cell layer in y of the
-solid fraction the fluid saw (`eps_s`), of the fluid velocity (`Ux`) and of the
-x-momentum the fluid loses to the grains per unit volume (`drag_x`, N/m^3); `y` and
-`y_edges` give the layers' centres and bounds.
+solid fraction the fluid saw (`eps_s`), of the fluid velocity (`Ux`; `U` all three
+components), of its products (`UU`: xx, yy, zz, xy, xz, yz) and of the x-momentum the
+fluid loses to the grains per unit volume (`drag_x`, N/m^3); `y` and `y_edges` give the
+layers' centres and bounds.
 
 particles.h5:
 
@@ -83,6 +84,9 @@ class Recorder:
             self._append("f_explicit", [forces.explicit])
 
 
+PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))    # xx yy zz xy xz yz
+
+
 class FluidRecorder(Recorder):
     def __init__(self, path: Path, interval: int, grid, resume_rows: dict | None = None):
         super().__init__(path, interval, resume_rows)
@@ -105,6 +109,11 @@ class FluidRecorder(Recorder):
             self._append("time", [t])
             self._append("eps_s", [self._avg(eps_s)])
             self._append("Ux", [self._avg(flow.U[:, 0])])
+            # plane means of U and of its products, for the Reynolds stresses
+            # <u_i' u_j'> = <U_i U_j> - <U_i><U_j> (x and z are homogeneous)
+            U = flow.U
+            self._append("U", [np.column_stack([self._avg(U[:, i]) for i in range(3)])])
+            self._append("UU", [np.column_stack([self._avg(U[:, i] * U[:, j]) for i, j in PAIRS])])
             if fields is not None:
                 # x-momentum the fluid loses to the grains per unit volume (N/m^3): the
                 # implicit drag with the new U plus the explicit part

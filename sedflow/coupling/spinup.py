@@ -6,8 +6,10 @@ let go).
 coupled run's own drag law and averaging, the grains held at rest in their settled
 positions (the fluid sees their solid fraction and their drag toward zero velocity;
 LIGGGHTS does not run), then makes the final fields the coupled run's initial fields
-(fluid/0) and writes output/spinup.json. It is all or nothing: fluid/0 changes only
-when the spin-up has finished.
+(fluid/0) and writes output/spinup.json, with the flow's layer statistics every
+`output.particle_interval` exchanges in output/spinup_fluid.h5 (as fluid.h5: the clear-
+water LES check reads them). It is all or nothing: fluid/0 changes only when the spin-up
+has finished.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ from sedflow.coupling.coupler import Coupler
 from sedflow.coupling.driver import check_ranks
 from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time
 from sedflow.coupling.mesh import Grid
+from sedflow.coupling.record import FluidRecorder
 from sedflow.foam import run_utility
 
 
@@ -69,8 +72,11 @@ def spin_up(run_dir: Path) -> dict:
             grid = Grid.from_cells(fluid.centres, fluid.volumes, np.zeros(3), np.array(cfg.domain.size),
                                    cfg.domain.periodic)
             coupler = Coupler(cfg, grid)
-            for k in range(1, n + 1):
-                flow = fluid.step(k, coupler.to_mesh(bed, flow))
+            with FluidRecorder(out / "spinup_fluid.h5", cfg.output.particle_interval, grid) as rec:
+                for k in range(1, n + 1):
+                    fields = coupler.to_mesh(bed, flow)
+                    flow = fluid.step(k, fields)
+                    rec.write(k, flow.time, coupler.eps_s, flow, fields)
             t_end = fluid.checkpoint()
     finally:
         remove_exchange_dir(fluid_dir / "exchange")
