@@ -39,6 +39,13 @@ rule validate_dunes:
         expand("results/{case}/metrics.json", case=config["dune_series"][config["scale"]]),
 
 
+rule validate_suspended:
+    # Case 3 of the scale (laptop: reduced) and the clear-water LES check
+    input:
+        expand("results/{case}/metrics.json", case=config["suspended_series"][config["scale"]]),
+        "results/les_check/metrics.json",
+
+
 rule validate_smoke:
     # a tiny Case 1 through the whole pipeline (the test suite runs it)
     input:

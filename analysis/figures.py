@@ -226,8 +226,9 @@ def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
     """Every figure whose results are present in results_dir (Case 1 here, the dunes and
     the regime map in figures_dunes); returns name -> PNG path."""
     from sedflow.analysis.figures_dunes import make_dune_figures
+    from sedflow.analysis.figures_transport import make_transport_figures
     cases, out_dir = load_results(results_dir), Path(out_dir)
-    out = make_dune_figures(results_dir, out_dir)
+    out = {**make_dune_figures(results_dir, out_dir), **make_transport_figures(results_dir, out_dir)}
     if not cases:
         return out
     return {"fig3a_flux": fig3a(cases, out_dir), "fig4a_mobile_layer": fig4a(cases, out_dir),

@@ -1,11 +1,16 @@
 """The one shape of every metrics.json in sedflow:
 {"<metric>": {"value", "reference", "tolerance", "unit", "pass"}, ...}; the tolerance is
-relative unless the metric's name ends in "_abs"."""
+relative unless the metric's name ends in "_abs", and none where "comparison" is
+"at least" (a one-sided reference)."""
 from __future__ import annotations
 
 
 def metric(value: float, reference: float, tolerance: float, unit: str,
-           absolute: bool = False, **extra) -> dict:
+           absolute: bool = False, at_least: bool = False, **extra) -> dict:
+    """at_least: a one-sided reference, passed by any value >= reference (tolerance 0)."""
+    if at_least:
+        return {"value": value, "reference": reference, "tolerance": 0.0, "unit": unit,
+                "pass": bool(value >= reference), "comparison": "at least", **extra}
     err = abs(value - reference) if absolute else abs(value - reference) / abs(reference)
     return {"value": value, "reference": reference, "tolerance": tolerance, "unit": unit,
             "pass": bool(err <= tolerance), **extra}

@@ -15,6 +15,7 @@ import jinja2
 import sedflow
 from sedflow.analysis.figures import FIGURES, make_figures
 from sedflow.analysis.figures_dunes import FIGURES as DUNE_FIGURES
+from sedflow.analysis.figures_transport import FIGURES as TRANSPORT_FIGURES
 
 TEMPLATE = Path(__file__).resolve().parent.parent / "templates" / "report" / "report.html.j2"
 TIMING_KEYS = ("transport", "exchanges", "loop_wall_seconds", "total_wall_seconds",
@@ -33,7 +34,7 @@ def collect_metrics(results_dir: Path) -> list[dict]:
         reduced = bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))
         for name, m in metrics.items():
             rows.append({"case": f.parent.name, "metric": name, **m,
-                         "kind": "absolute" if name.endswith("_abs") else "relative",
+                         "kind": m.get("comparison") or ("absolute" if name.endswith("_abs") else "relative"),
                          "report_only": bool(m.get("report_only", False)), "reduced": reduced})
     return rows
 
@@ -93,7 +94,7 @@ def figure_entries(figures_dir: Path) -> list[dict]:
     """Every known figure present in figures_dir as {name, caption, reference, src}."""
     return [{"name": name, "caption": cap, "reference": ref,
              "src": embed_png(figures_dir / f"{name}.png")}
-            for name, (cap, ref) in {**FIGURES, **DUNE_FIGURES}.items()
+            for name, (cap, ref) in {**FIGURES, **DUNE_FIGURES, **TRANSPORT_FIGURES}.items()
             if (figures_dir / f"{name}.png").is_file()]
 
 

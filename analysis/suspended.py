@@ -82,3 +82,133 @@ def suspended_fraction(vx: np.ndarray, suspended: np.ndarray) -> float:
     """The share of the streamwise grain flux carried by the grains marked suspended."""
     total = vx.sum()
     return float(vx[suspended].sum() / total) if total > 0 else 0.0
+
+
+# ---------------------------------------------------------------- run analyses
+def _layers(h5_path, t_start=None) -> dict:
+    """Window means of a fluid record (fluid.h5 or spinup_fluid.h5)."""
+    import h5py
+    from sedflow.analysis.case1 import steady_mask
+    with h5py.File(h5_path) as f:
+        t = f["time"][:]
+        sel = steady_mask(t, t_start)
+        Um, R = reynolds_stresses(f["U"][sel], f["UU"][sel])
+        out = {"time": t, "window": (float(t[sel][0]), float(t[-1])), "y": f["y"][:],
+               "y_edges": f["y_edges"][:], "U": Um, "R": R, "eps_s": f["eps_s"][sel].mean(axis=0)}
+        if "drag_x" in f:
+            out["drag_x"] = f["drag_x"][sel].mean(axis=0)
+    return out
+
+
+def flow_over_bed(h5_path, cfg: dict, t_start=None) -> dict:
+    """The flow's scalars over the window: bed height hb (eps_s = 0.1), u_tau from the
+    extrapolated stress and from the fluid's momentum loss to the grains, the log-law
+    deviation (rough, ks = dp), Cf and Nikuradse's Cf, with the profiles."""
+    from sedflow.analysis.case1 import bed_height
+    L = _layers(h5_path, t_start)
+    dp, nu = cfg["particles"]["diameter"], cfg["fluid"]["nu"]
+    top = cfg["domain"]["size"][1]
+    hb = bed_height(L["y"], L["eps_s"])
+    tau = total_shear_stress(L["y"], L["U"][:, 0], L["R"][:, 3], nu)
+    u_tau = u_tau_from_stress(L["y"], tau, hb, top)
+    dy = np.diff(L["y_edges"])
+    out = {"hb": hb, "u_tau": u_tau, "tau": tau, "layers": L, "re_tau": u_tau * (top - hb) / nu,
+           "log_law_deviation": log_law_deviation(L["y"], L["U"][:, 0], hb, top, u_tau, nu, ks=dp),
+           "cf": friction_coefficient(u_tau, L["U"][:, 0], 1 - L["eps_s"], dy),
+           "cf_nikuradse": nikuradse_cf(top - hb, dp)}
+    if "drag_x" in L:
+        out["u_tau_drag"] = math.sqrt(max(float((L["drag_x"] * dy).sum()) / cfg["fluid"]["rho"], 0.0))
+    return out
+
+
+def les_check_metrics(run_dir, t_start=None) -> dict:
+    """The clear-water LES check: the spin-up's flow over the frozen bed against the rough
+    law of the wall (within 10 % over 0.1-0.3 of the depth), and its u_tau from the stress
+    against the one the bed's drag gives (10 %): the LES path checked before grains move."""
+    import yaml
+    from pathlib import Path
+    from sedflow.analysis.metrics import metric
+    run_dir = Path(run_dir)
+    cfg = yaml.safe_load((run_dir / "case.yaml").read_text())
+    f = flow_over_bed(run_dir / "output" / "spinup_fluid.h5", cfg, t_start)
+    m = {"log_law_deviation_abs": metric(f["log_law_deviation"], 0.0, 0.10, "-", absolute=True,
+                                         reference_source="u/u_tau = ln((y-hb)/dp)/0.41 + 8.5, 0.1-0.3 h"),
+         "u_tau_stress_over_drag": metric(f["u_tau"] / f["u_tau_drag"], 1.0, 0.10, "-",
+                                          u_tau=f["u_tau"], u_tau_drag=f["u_tau_drag"], re_tau=f["re_tau"]),
+         "cf_over_nikuradse": metric(f["cf"] / f["cf_nikuradse"], 1.0, 0.5, "-", report_only=True)}
+    return m
+
+
+PAPER_DURATION = 10.0    # Case 3: the authors' endTime (s)
+
+
+def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
+    """Case 3 metrics (and the profiles) from a coupled run's fluid.h5 and particles.h5:
+    eps_s near the bottom (0.6), the law of the wall, Cf against Nikuradse, q* against
+    Nielsen at the measured Phi (u_tau from the bed's drag), the suspended share of the
+    flux by ux > 3 u_term (u_term from Schiller-Naumann) and by eps_s thresholds 0.1/0.3.
+    A run shorter than the paper's is reported, not held against it."""
+    import h5py
+    import yaml
+    from pathlib import Path
+    from sedflow.analysis.case1 import crossing_height, galileo, sediment_flux, steady_mask
+    from sedflow.analysis.metrics import metric
+    from sedflow.analysis.settling import schiller_naumann_terminal_velocity
+    from sedflow.analysis.transport import nielsen, split_by_velocity
+    run_dir = Path(run_dir)
+    cfg = yaml.safe_load((run_dir / "case.yaml").read_text())
+    (lx, _, lz), p, fl = cfg["domain"]["size"], cfg["particles"], cfg["fluid"]
+    dp = p["diameter"]
+    flow = flow_over_bed(run_dir / "output" / "fluid.h5", cfg, t_start)
+    L = flow["layers"]
+    with h5py.File(run_dir / "output" / "particles.h5") as f:
+        t = f["time"][:]
+        sel = steady_mask(t, t_start)
+        x, vx = f["x"][sel], f["v"][sel][:, :, 0]
+    ug = galileo(dp, p["density"], fl["rho"], fl["nu"]) * fl["nu"] / dp
+    q_star = float(sediment_flux(vx, dp, lx, lz).mean()) / (ug * dp)
+    phi = flow.get("u_tau_drag", flow["u_tau"]) ** 2 / ug ** 2
+    u_term = schiller_naumann_terminal_velocity(dp, p["density"], fl["rho"], fl["nu"])
+    split = {"velocity": suspended_fraction(vx, split_by_velocity(vx, u_term))}
+    for level in (0.1, 0.3):
+        above = x[:, :, 1] > crossing_height(L["y"], L["eps_s"], level)
+        split[f"eps_{level}"] = suspended_fraction(vx, above)
+    reduced = float(t[-1]) < 0.99 * PAPER_DURATION
+    only = {"report_only": True} if reduced else {}
+    bottom = (L["y"] > dp) & (L["y"] < 3 * dp)
+    m = {"simulated_time": metric(float(t[-1]), PAPER_DURATION, 0.01, "s"),
+         "eps_s_bottom_abs": metric(float(L["eps_s"][bottom].mean()), 0.6, 0.05, "-", absolute=True, **only),
+         "log_law_deviation_abs": metric(flow["log_law_deviation"], 0.0, 0.15, "-", absolute=True, **only),
+         "cf_over_nikuradse": metric(flow["cf"] / flow["cf_nikuradse"], 1.0, 0.0, "-", at_least=True, **only,
+                                     reference_source="Cf above Nikuradse's rough-channel value (ks = dp)"),
+         "transport_rate_q_star": metric(q_star, float(nielsen(phi)), 0.5, "-", phi=phi,
+                                         reference_source="Nielsen (1992) 12 Phi^0.5 (Phi - 0.05) at the measured Phi",
+                                         **only),
+         "suspended_fraction": metric(split["velocity"], 0.1, 0.0, "-", at_least=True, **only,
+                                      reference_source="the suspended regime: >= 10 % of the flux with ux > 3 u_term",
+                                      by_eps_0_1=split["eps_0.1"], by_eps_0_3=split["eps_0.3"],
+                                      u_term=u_term, u_tau_over_u_term=flow["u_tau"] / u_term)}
+    profiles = {"y": L["y"], "U": L["U"], "R": L["R"], "eps_s": L["eps_s"], "tau": flow["tau"],
+                "scalars": {"hb": flow["hb"], "u_tau": flow["u_tau"], "phi": phi, "q_star": q_star,
+                            "u_term": u_term, "re_tau": flow["re_tau"]}}
+    return m, profiles
+
+
+def write_flow_metrics(run_dir, out_dir, kind: str, t_start=None) -> dict:
+    """`kind` suspended (Case 3: metrics.json + profiles.h5) or les_check (the spin-up)."""
+    import h5py
+    import json
+    from pathlib import Path
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if kind == "les_check":
+        m = les_check_metrics(run_dir, t_start)
+    else:
+        m, prof = suspended_metrics(run_dir, t_start)
+        with h5py.File(out_dir / "profiles.h5", "w") as f:
+            for k, v in prof.items():
+                if k != "scalars":
+                    f[k] = v
+            f.attrs.update(prof["scalars"])
+    (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    return m

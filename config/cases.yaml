@@ -196,6 +196,22 @@ cases:
     coupling: {end_time: 0.5, dem_steps_per_exchange: 40}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
+  # The clear-water LES check (issue 10): the spin-up stage alone, LES in an open channel
+  # over a frozen bed of two simple cubic layers of grains (roughness ks = dp), at a
+  # Reynolds number the laptop can run (ub ~ 0.3 m/s over 19 mm, Re_tau ~ 350), 3 s = 20
+  # flow-through times; `les_check` compares it with the rough-wall law of the wall. The
+  # coupled run is not part of it (end_time is only a placeholder).
+  les_check:
+    domain: {size: [0.04, 0.02, 0.02], cells: [32, 48, 24]}
+    fluid: {nu: 1.0e-6, mean_velocity: 0.285, turbulence: LES, top: slip, initial: poiseuille,
+            perturbation: 0.1, spinup: 3.0, write_interval: 1.0}
+    particles:
+      count: 6400
+      frozen_layers: 100
+      placement: {kind: lattice, region: [0, 0.04, 0, 0.001, 0, 0.02], spacing: 0.0005}
+    coupling: {dem_steps_per_exchange: 100, end_time: 0.001, drag: syamlal_obrien, scheme: sedifoam}
+    output: {particle_interval: 20, progress_interval: 60}
+
   # Flow through a fixed bed (frozen simple cubic lattice, eps_s = 0.393) at Re_p ~ 0.1:
   # the driving pressure gradient must be the drag law's (here Ergun) over the bed.
   packed_bed:

@@ -45,6 +45,11 @@ def _spinup(a):
     print(json.dumps(spin_up(Path(a.run_dir)), indent=2))
 
 
+def _flow(a):
+    from sedflow.analysis.suspended import write_flow_metrics
+    print(json.dumps(write_flow_metrics(Path(a.run_dir), Path(a.out_dir), a.kind), indent=2))
+
+
 def _run(a):
     from sedflow.coupling.driver import run_case
     timing = run_case(Path(a.run_dir), a.transport, a.fresh)
@@ -127,6 +132,11 @@ def main(argv=None) -> int:
     p.add_argument("--reduced", action="store_true",
                    help="a reduced (laptop) run: metrics reported, not held against Table 3")
     p.set_defaults(func=_dunes)
+    p = sub.add_parser("flow-metrics", help="turbulent flow over the bed: Case 3 (suspended) or the LES check")
+    p.add_argument("run_dir")
+    p.add_argument("out_dir")
+    p.add_argument("--kind", choices=["suspended", "les_check"], default="suspended")
+    p.set_defaults(func=_flow)
     p = sub.add_parser("report", help="figures and the self-contained HTML report")
     p.add_argument("results")
     p.add_argument("out")

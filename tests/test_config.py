@@ -4,7 +4,7 @@ import copy
 import pytest
 import yaml
 
-from sedflow.config import ConfigError, load_catalogue, parse_case
+from sedflow.config import ConfigError, load_case, load_catalogue, parse_case
 
 CAT = load_catalogue("config/cases.yaml")
 
@@ -85,3 +85,22 @@ def test_case1_defaults_are_the_sedifoam_scheme():
     data["coupling"]["scheme"] = "sedifoam"
     named = parse_case(data, "case1b").coupling
     assert plain.model_copy(update={"scheme": "sedifoam"}) == named
+
+
+def test_a_sweep_entry_expands_into_one_case_per_value(tmp_path):
+    from sedflow.config import sweeps
+    cat = tmp_path / "c.yaml"
+    cat.write_text(open("config/cases.yaml").read() + """
+  my_sweep:
+    extends: case1a
+    sweep: {coupling.dem_steps_per_exchange: [10, 20, 40]}
+    sweep_label: N
+""")
+    cases = load_catalogue(cat)
+    assert "my_sweep" not in cases and sweeps(cat)["my_sweep"] == ["my_sweep_N10", "my_sweep_N20", "my_sweep_N40"]
+    assert [cases[f"my_sweep_N{n}"]["coupling"]["dem_steps_per_exchange"] for n in (10, 20, 40)] == [10, 20, 40]
+    assert cases["my_sweep_N10"]["fluid"] == cases["case1a"]["fluid"]
+    assert load_case(cat, "my_sweep_N40").coupling.dem_steps_per_exchange == 40
+    cat.write_text(open("config/cases.yaml").read() + "\n  bad:\n    extends: case1a\n    sweep: {fluid.nu: 1e-6}\n")
+    with pytest.raises(ConfigError, match="sweep: fluid.nu needs a list"):
+        load_catalogue(cat)

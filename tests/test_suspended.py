@@ -72,3 +72,87 @@ def test_suspended_fraction():
     vx = np.array([0.1, 0.2, 0.3, 0.4])
     assert s.suspended_fraction(vx, vx > 0.25) == pytest.approx(0.7)
     assert s.suspended_fraction(np.zeros(3), np.ones(3, bool)) == 0.0
+
+
+def synthetic_run(tmp_path, u_tau=0.04, hb=0.005, top=0.04, n=400, t_end=1.0):
+    """A run folder by hand: the open channel above over a bed of eps_s 0.6 below hb, its
+    drag_x carrying tau_b = rho u_tau^2, constant in time; 100 grains, 30 of them (above
+    the bed) at 0.5 m/s, the rest at 0.01 m/s."""
+    import h5py
+    import yaml
+    from sedflow.coupling.record import PAIRS
+    run = tmp_path / "run"
+    (run / "output").mkdir(parents=True)
+    cfg = {"domain": {"size": [0.06, top, 0.008]},
+           "particles": {"diameter": 5e-4, "density": 2650.0},
+           "fluid": {"rho": 1000.0, "nu": NU, "mean_velocity": 0.7}}
+    (run / "case.yaml").write_text(yaml.safe_dump(cfg))
+    edges = np.linspace(0, top, n + 1)
+    y = 0.5 * (edges[1:] + edges[:-1])
+    ux = np.where(y > hb, s.log_law(np.clip(y - hb, 1e-9, None), u_tau, NU, 5e-4), 0.0)
+    tau = u_tau ** 2 * np.clip(1 - (y - hb) / (top - hb), 0, 1)
+    uv = np.where(y > hb, NU * np.gradient(ux, y) - tau, 0.0)
+    t = np.linspace(0, t_end, 11)
+    U = np.zeros((t.size, n, 3))
+    U[:, :, 0] = ux
+    UU = np.stack([U[:, :, i] * U[:, :, j] for i, j in PAIRS], axis=-1)
+    UU[:, :, 3] += uv
+    eps = np.where(y < hb, 0.6, 0.0)
+    drag = np.zeros(n)
+    drag[y < hb] = 1000 * u_tau ** 2 / hb
+    with h5py.File(run / "output" / "fluid.h5", "w") as f:
+        f["time"], f["y"], f["y_edges"] = t, y, edges
+        f["U"], f["UU"], f["Ux"] = U, UU, U[:, :, 0]
+        f["eps_s"], f["drag_x"] = np.tile(eps, (t.size, 1)), np.tile(drag, (t.size, 1))
+    x = np.zeros((t.size, 100, 3))
+    x[:, :30, 1], x[:, 30:, 1] = hb + 0.005, hb - 0.002
+    v = np.zeros_like(x)
+    v[:, :30, 0], v[:, 30:, 0] = 0.5, 0.01
+    with h5py.File(run / "output" / "particles.h5", "w") as f:
+        f["time"], f["x"], f["v"] = t, x, v
+    (run / "output" / "spinup_fluid.h5").hardlink_to(run / "output" / "fluid.h5")
+    return run
+
+
+def test_case3_metrics_on_a_synthetic_run(tmp_path):
+    run = synthetic_run(tmp_path)
+    m = s.write_flow_metrics(run, tmp_path / "res", "suspended")
+    assert m["log_law_deviation_abs"]["value"] < 0.02
+    assert m["eps_s_bottom_abs"]["value"] == pytest.approx(0.6)
+    # suspended share of the flux: 30 * 0.5 / (30 * 0.5 + 70 * 0.01) = 0.9554 (> 3 x 0.0784)
+    assert m["suspended_fraction"]["value"] == pytest.approx(15 / 15.7)
+    assert m["suspended_fraction"]["by_eps_0_1"] == pytest.approx(15 / 15.7)
+    assert m["suspended_fraction"]["pass"] and m["suspended_fraction"]["report_only"]
+    ug2 = 1.65 * 9.81 * 5e-4
+    assert m["transport_rate_q_star"]["phi"] == pytest.approx(0.04 ** 2 / ug2, rel=1e-9)
+    assert m["simulated_time"]["value"] == 1.0
+    # Cf = u_tau^2 / <u>^2 above Nikuradse's value for this log profile? it is the same law,
+    # so the ratio is near 1 (the one-sided reference)
+    assert 0.7 < m["cf_over_nikuradse"]["value"] < 1.3
+    import h5py
+    with h5py.File(tmp_path / "res" / "profiles.h5") as f:
+        assert f.attrs["u_tau"] == pytest.approx(0.04, rel=0.02)
+
+
+def test_les_check_on_a_synthetic_spinup(tmp_path):
+    run = synthetic_run(tmp_path)
+    m = s.write_flow_metrics(run, tmp_path / "les", "les_check")
+    assert m["log_law_deviation_abs"]["pass"] and m["u_tau_stress_over_drag"]["value"] == pytest.approx(1.0, abs=0.02)
+    # a flow 20 % too fast fails the check
+    import h5py
+    with h5py.File(run / "output" / "fluid.h5", "a") as f:
+        f["U"][:, :, 0] *= 1.2
+    assert not s.les_check_metrics(run)["log_law_deviation_abs"]["pass"]
+
+
+def test_transport_figures_from_synthetic_case3_results(tmp_path):
+    import shutil
+    from sedflow.analysis.figures_transport import make_transport_figures
+    run = synthetic_run(tmp_path)
+    results = tmp_path / "results"
+    for name in ("case3_sweep_Ubar0.7", "case3_sweep_Ubar1.05"):
+        s.write_flow_metrics(run, results / name, "suspended")
+    shutil.copytree("docs/validation/case1d", results / "case1d")
+    figs = make_transport_figures(results, tmp_path / "figs", ["case3_sweep_Ubar0.7", "case3_sweep_Ubar1.05"])
+    assert sorted(figs) == ["fig11a_transport", "fig13_reynolds_stress", "fig15_case1_transport", "fig16_bagnold"]
+    assert all(p.stat().st_size > 1000 for p in figs.values())

@@ -1,13 +1,9 @@
 import json
 import shlex
 
-import yaml
+from sedflow.config import read_catalogue
 
-from sedflow.config import load_catalogue
-
-with open(config["catalogue"]) as _fh:
-    _CATALOGUE = yaml.safe_load(_fh)["cases"]
-_RESOLVED = load_catalogue(config["catalogue"])
+_RESOLVED, SWEEPS = read_catalogue(config["catalogue"])   # every case; sweep entry -> its cases
 
 
 def case_entry(case):
@@ -22,12 +18,7 @@ def overrides(case):
 
 
 def _placement(case):
-    entry = _CATALOGUE.get(case, {})
-    while "particles" not in entry or "placement" not in entry["particles"]:
-        if "extends" not in entry:
-            return None
-        entry = _CATALOGUE[entry["extends"]]
-    return entry["particles"]["placement"]["kind"]
+    return _setting(case, "particles.placement.kind")
 
 
 def bed_input(wc):

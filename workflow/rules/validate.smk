@@ -4,6 +4,7 @@
 wildcard_constraints:
     case1=r"case1[a-g][A-Za-z0-9_]*",
     case2=r"case2[ab][A-Za-z0-9_]*",
+    case3=r"case3[A-Za-z0-9_.]*",
 
 
 rule settling_metrics:
@@ -56,15 +57,55 @@ rule dune_metrics:
         "sedflow dune-metrics runs/{wildcards.case2} results/{wildcards.case2} --kind {params.kind}"
 
 
+rule suspended_metrics:
+    # Case 3: law of the wall, Cf, Reynolds stresses, q* against Nielsen, suspended share
+    input:
+        "runs/{case3}/output/timing.json",
+    output:
+        "results/{case3}/metrics.json",
+        "results/{case3}/profiles.h5",
+    shell:
+        "sedflow flow-metrics runs/{wildcards.case3} results/{wildcards.case3} --kind suspended"
+
+
+rule les_check:
+    # the clear-water LES check: the spin-up alone against the law of the wall
+    input:
+        "runs/les_check/output/spinup.json",
+    output:
+        "results/les_check/metrics.json",
+    shell:
+        "sedflow flow-metrics runs/les_check results/les_check --kind les_check"
+
+
+rule sweep_figures:
+    # a catalogue sweep (e.g. case3_sweep: Fig. 16) as one target: every member's metrics,
+    # then the transport figures of the members
+    input:
+        lambda wc: [f"results/{c}/metrics.json" for c in SWEEPS[wc.sweep]],
+    output:
+        "results/{sweep}/fig16_bagnold.png",
+    wildcard_constraints:
+        sweep="|".join(SWEEPS) or "no_sweep",
+    params:
+        members=lambda wc: " ".join(SWEEPS[wc.sweep]),
+    shell:
+        "python -m sedflow.analysis.figures_transport results results/{wildcards.sweep} {params.members}"
+
+
 def dune_series():
     return config["dune_series"][config["scale"]]
+
+
+def extra_cases():
+    return config["validate_all_extra"][config["scale"]]
 
 
 rule regime_map:
     # Fig. 2: every bed case of the catalogue in (Re, Ga); the run cases marked with the
     # regime their results show
     input:
-        expand("results/{case}/metrics.json", case=config["case1_series"] + dune_series()),
+        expand("results/{case}/metrics.json", case=config["case1_series"] + extra_cases()),
     output:
         "results/regime_map/regime.json",
         "results/regime_map/fig2_regime_map.png",
@@ -73,7 +114,7 @@ rule regime_map:
 
 
 def report_inputs(wc):
-    cases = config["reports"][wc.name] + (dune_series() if wc.name == "report" else [])
+    cases = config["reports"][wc.name] + (extra_cases() if wc.name == "report" else [])
     extra = ["results/regime_map/regime.json"] if wc.name == "report" else []
     return [f"results/{c}/metrics.json" for c in cases] + [f"runs/{c}/output/timing.json" for c in cases] + extra
 
