@@ -235,7 +235,7 @@ def test_make_figures_writes_png_svg_csv(results):
     out = results / "figures"
     made = make_figures(results / "results", out)
     assert set(made) == {"fig3a_flux", "fig4a_mobile_layer", "fig5a_velocity",
-                         "fig5b_velocity_normalised", "fig_qp_time", "fig_drag_profile", "table2"}
+                         "fig5b_velocity_normalised", "fig_qp_time", "fig_drag_profile", "table2", "fig15_case1_transport"}
     for name, png in made.items():
         assert png.stat().st_size > 1000 and (out / f"{name}.svg").is_file()
     table = (out / "table2.csv").read_text().splitlines()
@@ -246,7 +246,7 @@ def test_make_figures_with_one_case_and_with_none(results, tmp_path):
     import shutil
     from sedflow.analysis.figures import make_figures
     shutil.rmtree(results / "results" / "case1b_test")
-    assert len(make_figures(results / "results", tmp_path / "one")) == 7
+    assert len(make_figures(results / "results", tmp_path / "one")) == 8
     assert make_figures(tmp_path / "nothing", tmp_path / "none") == {}
 
 
