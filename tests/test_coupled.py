@@ -298,5 +298,7 @@ def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
         assert f["UU"].shape == (n // 20, 50, 6) and f["U"].shape == (n // 20, 50, 3)
         np.testing.assert_allclose(f["U"][:, :, 0], f["Ux"][:], rtol=1e-12)
         assert f["time"][-1] == pytest.approx(n // 20 * 20 * dt, rel=1e-9)
+        # the driving pressure gradient, every exchange: positive, as the flow accelerates
+        assert f["driving/gradient"].shape == (n,) and (f["driving/gradient"][:] > 0).all()
     timing = run_case(run)
     assert timing["exchanges"] == int(np.ceil(0.001 / dt - 1e-9)) and timing["resumed_at"] == 0

@@ -22,6 +22,7 @@ class FluidState:
     gradP: np.ndarray      # (n, 3) Pa/m
     vorticity: np.ndarray  # (n, 3)
     DUDt: np.ndarray       # (n, 3)
+    drive: float = float("nan")   # meanVelocityForce's driving pressure gradient, m/s^2
 
 
 def make_exchange_dir(xdir: Path) -> None:
@@ -74,6 +75,7 @@ class FluidSolver:
             fifos[name] = os.open(p, os.O_RDWR)
         self._to, self._from_fd = fifos["py2foam"], fifos["foam2py"]
         self._log = open(self.log_path, "w")
+        self._log_tail = open(self.log_path, "rb")    # reads what the solver logged since
         cmd = [str(solver_path()), "-case", str(self.case_dir)]
         if self.ranks > 1:
             # the master rank alone talks to the coupler; cell arrays are gathered in the
@@ -121,7 +123,16 @@ class FluidSolver:
         if not (np.isfinite(U).all() and np.isfinite(gradP).all()):
             raise SolverError(f"OpenFOAM produced NaN/inf in U or grad(p) at t = {t:g}; "
                               f"log: {self.log_path}")
-        return FluidState(t, U, gradP, vort, dudt)
+        return FluidState(t, U, gradP, vort, dudt, self._driving_gradient())
+
+    def _driving_gradient(self) -> float:
+        """The last "pressure gradient = G" meanVelocityForce logged (nan if none yet): the
+        log is the only place Debian's fvOption states it."""
+        text = self._log_tail.read()
+        i = text.rfind(b"pressure gradient = ")
+        if i >= 0:
+            self._drive = float(text[i + 20:].split(None, 1)[0])
+        return getattr(self, "_drive", float("nan"))
 
     def close(self, graceful: bool = True) -> None:
         if self.proc is None:
@@ -140,6 +151,7 @@ class FluidSolver:
             for fd in (self._to, self._from_fd):
                 os.close(fd)
             self._log.close()
+            self._log_tail.close()
             self.proc = None
             remove_exchange_dir(self.xdir)
 

@@ -4,7 +4,8 @@ fluid.h5, one row per record: time, and x-z plane averages per cell layer in y o
 solid fraction the fluid saw (`eps_s`), of the fluid velocity (`Ux`; `U` all three
 components), of its products (`UU`: xx, yy, zz, xy, xz, yz) and of the x-momentum the
 fluid loses to the grains per unit volume (`drag_x`, N/m^3); `y` and `y_edges` give the
-layers' centres and bounds.
+layers' centres and bounds; and for every exchange `driving/time` and `driving/gradient`,
+the pressure gradient meanVelocityForce applies (m/s^2).
 
 particles.h5:
 
@@ -25,7 +26,7 @@ class Recorder:
         self.path, self.interval = Path(path), interval
         self.resume_rows = resume_rows
         self.h5 = None
-        self._momentum = []    # buffered: one HDF5 append per exchange would cost ~1 ms
+        self._buffer = []    # per-exchange rows, buffered: one HDF5 append each would cost ~1 ms
 
     def __enter__(self):
         if self.resume_rows is None:
@@ -50,12 +51,13 @@ class Recorder:
         self._flush()      # also on failure: what was computed is kept
         self.h5.close()
 
+    BUFFERED = ("momentum/fluid", "momentum/particles")
+
     def _flush(self):
-        if self._momentum:
-            fluid, parts = zip(*self._momentum)
-            self._append("momentum/fluid", fluid)
-            self._append("momentum/particles", parts)
-            self._momentum.clear()
+        if self._buffer:
+            for name, rows in zip(self.BUFFERED, zip(*self._buffer)):
+                self._append(name, rows)
+            self._buffer.clear()
 
     def _append(self, name: str, rows) -> None:
         """Append rows (m, ...) to a growing dataset."""
@@ -73,7 +75,7 @@ class Recorder:
             self.h5["ids"] = p.ids
             self.h5["type"] = p.type
             self.h5["radius"] = p.radius
-        self._momentum.append(balance)    # (fluid, grains) coupling force of the interval
+        self._buffer.append(balance)    # (fluid, grains) coupling force of the interval
         if k % self.interval == 0:
             self._flush()
             self._append("exchange", [k])
@@ -88,6 +90,10 @@ PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))    # xx yy zz xy xz yz
 
 
 class FluidRecorder(Recorder):
+    # per exchange: time and the driving pressure gradient of meanVelocityForce (m/s^2;
+    # the domain's driving force per unit bed area is rho G Ly)
+    BUFFERED = ("driving/time", "driving/gradient")
+
     def __init__(self, path: Path, interval: int, grid, resume_rows: dict | None = None):
         super().__init__(path, interval, resume_rows)
         self.grid = grid
@@ -101,6 +107,8 @@ class FluidRecorder(Recorder):
         return np.bincount(self.layer, weights=field, minlength=self.count.size) / self.count
 
     def write(self, k: int, t: float, eps_s: np.ndarray, flow, fields=None) -> None:
+        # every exchange: the driving pressure gradient (buffered like the momentum books)
+        self._buffer.append((t, flow.drive))
         if "y" not in self.h5:
             e = self.grid.edges[1]
             self.h5["y_edges"] = e
