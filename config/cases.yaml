@@ -127,10 +127,11 @@ cases:
   # Laptop versions (REDUCED, never held against Table 3): one bed wavelength (the box,
   # 156 dp) kept, everything else cut to finish in <= 45 min on 2 cores. Reductions, each
   # against the paper's entry above:
-  # - span 8 -> 4 mm (2a), 40 -> 8 mm (2b); the bed 13 -> 7 dp (2a), 9 -> 4.4 dp (2b) deep:
-  #   20,000 and 25,000 grains instead of 79,000 and 263,000;
+  # - span 8 -> 4 mm (2a), 40 -> 6 mm (2b); the bed 13 -> 7 dp (2a), 9 -> 7 dp (2b) deep:
+  #   20,000 and 30,000 grains instead of 79,000 and 263,000 (a 25,000-grain 2b bed on
+  #   8 mm settled 5 dp deep, 3 dp of it mobile: too thin for a 7 dp dune);
   # - contact stiffness 200 -> 20 N/m (Case 1's; dt = tc/50 = 4.3e-6 s instead of 1.4e-6 s);
-  # - mesh 90 x 50 x 3 (2a: 1.5 dp cells in y), 60 x 40 x 4 (2b: 2.6 x 0.42 x 2 mm);
+  # - mesh 90 x 50 x 3 (2a: 1.5 dp cells in y), 60 x 40 x 4 (2b: 2.6 x 0.42 x 1.5 mm);
   # - 50 DEM steps per exchange (CFD dt 2.2e-4 s, the authors' 2e-4);
   # - duration 1.0 s (2a: 29 H/ub) and 0.8 s after 2 flow-through times of spin-up (2b),
   #   against ~1000 H/ub for a dune to form: what they show is the whole chain on a real
@@ -146,9 +147,9 @@ cases:
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
   case2b_laptop:
     extends: case2b
-    domain: {size: [0.156, 0.0167, 0.008], cells: [60, 40, 4]}
+    domain: {size: [0.156, 0.0167, 0.006], cells: [60, 40, 4]}
     fluid: {spinup: 0.92, ranks: 1}
-    particles: {count: 25000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.016, 0, 0.008]}}
+    particles: {count: 30000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.016, 0, 0.006]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
     coupling: {end_time: 0.8, dem_steps_per_exchange: 50}
