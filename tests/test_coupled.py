@@ -106,6 +106,57 @@ def test_fluid_hang_times_out(tmp_path):
     assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1
 
 
+def test_a_stopped_coupling_child_is_ended_by_its_supervisor(tmp_path):
+    """SIGSTOP of the coupling child itself (no solver timeout can fire inside it): its
+    heartbeat stops, the supervisor ends the run within 2 x timeout + 10 s + its 5 s poll."""
+    run = prepare(tmp_path, "settling", coupling={"end_time": 5.0, "timeout": 2.0})
+    stopped = []
+
+    def saboteur():
+        time.sleep(4.0)
+        pid = int(subprocess.run(["pgrep", "-f", f"sedflow.coupling.driver {run}"],
+                                 capture_output=True, text=True).stdout.split()[0])
+        os.kill(pid, signal.SIGSTOP)
+        stopped.append(time.monotonic())
+    th = threading.Thread(target=saboteur)
+    th.start()
+    try:
+        with pytest.raises(SolverError, match="stopped answering") as err:
+            run_case(run)
+    finally:
+        th.join()
+    waited = time.monotonic() - stopped[0]
+    assert 2 * 2.0 + 10 - 1 < waited < 2 * 2.0 + 10 + 7, waited
+    assert "log.sedflowFoam" in str(err.value)
+    assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1
+
+
+def test_adaptive_timeout_rule():
+    from sedflow.coupling.driver import AdaptiveTimeout
+    t = AdaptiveTimeout(600.0)
+    for _ in range(19):
+        t.add("dem", 0.05), t.add("fluid", 0.02)
+    assert t.current() == 600.0                   # too few exchanges yet
+    t.add("dem", 0.05), t.add("fluid", 0.02)
+    assert t.current() == 30.0                    # 20 x 0.05 s is below the 30 s floor
+    for _ in range(200):
+        t.add("fluid", 4.0)
+    assert t.current() == 80.0                    # 20 x the slower solver's median
+    assert AdaptiveTimeout(50.0).current() == 50.0
+
+
+def test_orphaned_exchange_folders_are_removed(tmp_path):
+    from sedflow.coupling.fluid import remove_orphans
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    for name, pid in (("sedflow-dead", dead.pid), ("sedflow-alive", os.getpid())):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "owner").write_text(str(pid))
+    (tmp_path / "sedflow-young-unowned").mkdir()
+    assert remove_orphans(tmp_path) == [tmp_path / "sedflow-dead"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sedflow-alive", "sedflow-young-unowned"]
+
+
 @pytest.mark.parametrize("transport", ["library", "files"])
 def test_dem_failure_stops_the_fluid(tmp_path, transport):
     from sedflow.coupling.dem import DEMError

@@ -71,13 +71,59 @@ class PartClock:
         self.total: dict[str, float] = {}
         self.t = time.perf_counter()
 
-    def __call__(self, part: str) -> None:
+    def __call__(self, part: str) -> float:
         now = time.perf_counter()
-        self.total[part] = self.total.get(part, 0.0) + now - self.t
-        self.t = now
+        lap, self.t = now - self.t, now
+        self.total[part] = self.total.get(part, 0.0) + lap
+        return lap
 
     def per(self, n: int) -> dict[str, float]:
         return {k: v / max(n, 1) for k, v in self.total.items()}
+
+
+class AdaptiveTimeout:
+    """The time either solver may take for one exchange: after the first 20 exchanges,
+    max(30 s, 20 x the median of its last 200 exchanges), never above coupling.timeout,
+    so a hung solver is found in seconds, not in the configured 10 minutes."""
+
+    def __init__(self, configured: float):
+        self.configured = configured
+        self.samples: dict[str, list[float]] = {"dem": [], "fluid": []}
+
+    def add(self, part: str, seconds: float) -> None:
+        s = self.samples[part]
+        s.append(seconds)
+        del s[:-200]
+
+    def current(self) -> float:
+        if min(len(s) for s in self.samples.values()) < 20:
+            return self.configured
+        worst = max(float(np.median(s)) for s in self.samples.values())
+        return min(self.configured, max(30.0, 20 * worst))
+
+
+class Heartbeat:
+    """The coupling child's sign of life for its supervisor: output/heartbeat, touched at
+    most once a second, holding how long the child may go quiet (seconds)."""
+
+    def __init__(self, path: Path):
+        self.path, self.last = path, 0.0
+
+    def beat(self, allowance: float, force: bool = False) -> None:
+        now = time.monotonic()
+        if force or now - self.last >= 1.0:
+            self.path.write_text(f"{allowance:.0f}\n")
+            self.last = now
+
+    @staticmethod
+    def stale(path: Path) -> float | None:
+        """Seconds past the allowance if the beat is overdue, else None."""
+        try:
+            allowance = float(path.read_text())
+            late = time.time() - path.stat().st_mtime - allowance
+        except (FileNotFoundError, ValueError):
+            return None
+        return late if late > 0 else None
 
 
 def _exit_on_sigterm(signum, frame):
@@ -149,10 +195,12 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     # SIGTERM (Snakemake, SLURM, kill) ends the run through the cleanup below
     previous = signal.signal(signal.SIGTERM, _exit_on_sigterm)
     with lock:
+        beat = out / "heartbeat"
+        beat.unlink(missing_ok=True)
         child = subprocess.Popen(cmd, start_new_session=True, env=env, pass_fds=(lock.fileno(),),
                                  preexec_fn=_die_with_parent)
         try:
-            rc = child.wait()
+            rc = _supervise(child, beat, failure, cfg.name)
         finally:
             try:
                 os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
@@ -171,6 +219,23 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
         raise DEMError(f"LIGGGHTS stopped: {errors[-1].strip()}; log: {log}")
     raise SolverError(f"the coupling process of {cfg.name} died (exit {rc}); "
                       f"logs: {log}, {run_dir / 'fluid' / 'log.sedflowFoam'}")
+
+
+def _supervise(child: subprocess.Popen, beat: Path, failure: Path, name: str) -> int:
+    """Wait for the coupling child; a child that stops beating (stopped, or stuck where no
+    solver timeout reaches) is ended and reported."""
+    while True:
+        try:
+            return child.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            late = Heartbeat.stale(beat)
+            if late is not None:
+                run = beat.parent.parent
+                failure.write_text(json.dumps({"type": "SolverError", "message": (
+                    f"the coupling process of {name} stopped answering (its heartbeat is {late:.0f} s "
+                    f"overdue); it was ended. Logs: {run / 'dem' / 'log.liggghts'}, "
+                    f"{run / 'fluid' / 'log.sedflowFoam'}")}))
+                return -9
 
 
 def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) -> dict:
@@ -201,6 +266,9 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
     dem = make_transport(transport, script, run_dir / "dem", run_dir / "dem" / "log.liggghts",
                          cfg.coupling.timeout, N, **extra)
     rows = resume["meta"]["records"] if resume else None
+    heartbeat = Heartbeat(out / "heartbeat")
+    heartbeat.beat(3 * cfg.coupling.timeout + 60, force=True)     # start-up, insertion
+    limits = AdaptiveTimeout(cfg.coupling.timeout)
     with fluid, dem, Recorder(out / "particles.h5", cfg.output.particle_interval, rows) as rec, \
             contextlib.ExitStack() as stack:
         flow = fluid.start()
@@ -229,13 +297,13 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             dem.set_forces(p.ids, forces.explicit + forces.K[:, None] * forces.u, forces.K)
             lap("set_forces")
             dem.advance(N)                                      # 1
-            lap("dem")
+            limits.add("dem", lap("dem"))
             p = dem.state()
             lap("dem_state")
             fields = coupler.to_mesh(p, flow)                   # 2
             lap("to_mesh")
             flow = fluid.step(k, fields)                        # 3
-            lap("fluid")
+            limits.add("fluid", lap("fluid"))
             balance = coupler.momentum_balance(fields, flow)
             forces = coupler.particle_forces(p, flow)           # 4, 5
             lap("forces")
@@ -243,9 +311,12 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             frec.write(k, p.time, coupler.eps_s, flow, fields)
             vtk.write(k, p, flow, coupler.eps_s)
             if every and k % every == 0 and k < n_x:
+                heartbeat.beat(cfg.coupling.timeout + 60, force=True)
                 fluid_time = fluid.checkpoint()
                 ckpt.save(k, fluid_time, dem, coupler, {**rec.rows(), **frec.rows()})
             lap("record")
+            dem.timeout = fluid.timeout = limits.current()
+            heartbeat.beat(2 * dem.timeout + 10, force=k == k0 + 1)
             progress.update(p.time, k, n_x)
         progress.update(p.time, n_x, n_x, force=True)
         # The overhead ratio compares the exchange loop's wall time with the time the two

@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,9 +32,33 @@ def make_exchange_dir(xdir: Path) -> None:
     remove_exchange_dir(xdir)
     shm = Path("/dev/shm")
     if shm.is_dir() and os.access(shm, os.W_OK):
-        xdir.symlink_to(tempfile.mkdtemp(prefix="sedflow-", dir=shm))
+        remove_orphans(shm)
+        d = Path(tempfile.mkdtemp(prefix="sedflow-", dir=shm))
+        (d / "owner").write_text(str(os.getpid()))
+        xdir.symlink_to(d)
     else:
         xdir.mkdir(parents=True)
+
+
+def remove_orphans(shm: Path) -> list[Path]:
+    """Exchange folders in shm whose owner process is gone (a run killed with SIGKILL
+    cannot clean up after itself): removed, so memory does not fill over a week of runs."""
+    gone = []
+    for d in shm.glob("sedflow-*"):
+        try:
+            pid = int((d / "owner").read_text())
+            os.kill(pid, 0)
+            continue                      # its run is alive
+        except ProcessLookupError:
+            pass                          # the owner is dead
+        except (FileNotFoundError, ValueError):
+            if time.time() - d.stat().st_mtime < 86400:
+                continue                  # half-made, or an older run's: a day's grace
+        except PermissionError:
+            continue                      # another user's
+        shutil.rmtree(d, ignore_errors=True)
+        gone.append(d)
+    return gone
 
 
 def remove_exchange_dir(xdir: Path) -> None:
@@ -58,7 +83,7 @@ class FluidSolver:
     def __init__(self, case_dir: Path, log_path: Path, timeout: float = 600.0, ranks: int = 1):
         self.case_dir, self.ranks = Path(case_dir), ranks
         self.log_path = Path(log_path)
-        self.timeout = timeout
+        self.timeout = self.configured_timeout = timeout
         self.xdir = self.case_dir / "exchange"
         self.compute_seconds = 0.0
         self.proc: subprocess.Popen | None = None
@@ -106,15 +131,15 @@ class FluidSolver:
 
     def checkpoint(self) -> float:
         """Have the solver write its fields now; returns their time."""
-        self._send("write")
-        return float(self._expect("written")[1])
+        self._send("write")     # a field write may take longer than a step: the set timeout
+        return float(self._expect("written", self.configured_timeout)[1])
 
     def _send(self, line: str) -> None:
         os.write(self._to, (line + "\n").encode())
 
-    def _expect(self, word: str) -> list[str]:
+    def _expect(self, word: str, timeout: float | None = None) -> list[str]:
         while True:
-            words = self._from.readline(self.timeout).split()
+            words = self._from.readline(timeout or self.timeout).split()
             if words and words[0] == word:
                 return words
 

@@ -81,7 +81,8 @@ class LibraryTransport(DEMTransport):
             os.chdir(old)
 
     def _call(self, what: str, fn, *args):
-        """One LIGGGHTS call, in workdir, under the watchdog."""
+        """One LIGGGHTS call, in workdir, under the watchdog (with the current timeout)."""
+        self._watchdog.timeout = self.timeout
         with self._in_workdir(), self._watchdog.guard(
                 f"DEM (LIGGGHTS, library) did not answer within {self.timeout:g} s to {what!r}; "
                 f"log: {self.log_path}"):
