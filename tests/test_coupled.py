@@ -353,3 +353,36 @@ def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
         assert f["driving/gradient"].shape == (n,) and (f["driving/gradient"][:] > 0).all()
     timing = run_case(run)
     assert timing["exchanges"] == int(np.ceil(0.001 / dt - 1e-9)) and timing["resumed_at"] == 0
+
+
+def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
+    """A run resumed from its checkpoint at exchange 200 (of 400) against the uninterrupted
+    run, beside the uninterrupted run with one grain moved by 1e-12 m at the start, with a
+    driving gradient (meanVelocityForce, restored from the checkpoint). Measured: nudged
+    1.0e-12 m, resumed 2.9e-9 m after 200 exchanges (4.0e-7 m before sedflowFoam read
+    eps_f's history and phi back on a restart). Not yet round-off: after the first resumed
+    interval the grains differ by 3e-10 m/s (LIGGGHTS' restart) and OpenFOAM's first step
+    gives a driving gradient 3e-6 (relative) off (issue 11). Held to 1e-8 m = 2e-5 dp."""
+    over = dict(fluid={"mean_velocity": 0.02}, coupling={"end_time": 0.04},
+                output={"particle_interval": 1, "checkpoint_interval": 100})
+    whole = prepare(tmp_path, "cloud", "whole", **over)
+    run_case(whole)
+    nudged = prepare(tmp_path, "cloud", "nudged", **over)
+    script = nudged / "dem" / "in.liggghts"
+    script.write_text(script.read_text() + "\ngroup nudge id 1\ndisplace_atoms nudge move 1e-12 0 0 units box\n")
+    run_case(nudged)
+    resumed = prepare(tmp_path, "cloud", "resumed", **{**over, "coupling": {"end_time": 0.0201}})
+    run_case(resumed)                                  # checkpoints at 100 and 200
+    case = resumed / "case.yaml"
+    case.write_text(case.read_text().replace("end_time: 0.0201", "end_time: 0.04"))
+    assert run_case(resumed)["resumed_at"] == 200
+    drive = next((resumed / "fluid").glob("0.02*/uniform/momentumSourceProperties")).read_text()
+    assert "gradient" in drive
+    with h5py.File(whole / "output/particles.h5") as a, h5py.File(nudged / "output/particles.h5") as b, \
+            h5py.File(resumed / "output/particles.h5") as c:
+        assert c["x"].shape == a["x"].shape
+        np.testing.assert_array_equal(c["x"][:201], a["x"][:201])
+        d_resumed = np.abs(c["x"][-1] - a["x"][-1]).max()
+        d_nudged = np.abs(b["x"][-1] - a["x"][-1]).max()
+    print(f"divergence after 200 exchanges: resumed {d_resumed:.3g} m, nudged by 1e-12 m {d_nudged:.3g} m")
+    assert 0 < d_nudged < 1e-11 and d_resumed < 1e-8

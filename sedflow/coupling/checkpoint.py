@@ -4,7 +4,9 @@ A checkpoint at exchange k is one folder, output/checkpoint/k<k>/: LIGGGHTS' res
 file (dem.restart: grains, velocities, contact history), the coupler's state (state.npz:
 the forces of the interval that follows, the momentum books, the number of rows of every
 record) and manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
-OpenFOAM's fields of that time are its own time folder, written on request. The folder
+OpenFOAM's fields of that time are its own time folder, written on request, with the
+driving pressure gradient meanVelocityForce had (uniform/momentumSourceProperties, which
+it reads when it starts there: without it a resumed run restarts the gradient from 0). The folder
 is made as k<k>.tmp and renamed when complete, then the link `latest` is replaced
 atomically: a run killed at any moment leaves the previous checkpoint whole. The last
 `keep` checkpoints are kept.
@@ -24,8 +26,9 @@ STATE_KEYS = ("K", "u", "u_adj", "v", "x", "explicit", "to_fluid")
 
 
 class Checkpoint:
-    def __init__(self, folder: Path, keep: int = 2):
-        self.folder, self.keep = Path(folder), keep
+    def __init__(self, folder: Path, keep: int = 2, on_prune=None):
+        """on_prune(fluid_time): called for each checkpoint dropped (its fluid fields go)."""
+        self.folder, self.keep, self.on_prune = Path(folder), keep, on_prune
         self.latest = self.folder / "latest"
         self.dem_file = self.latest / "dem.restart"   # what dem/restart.in reads
 
@@ -54,6 +57,8 @@ class Checkpoint:
         link.symlink_to(final.name)
         os.replace(link, self.latest)          # the one atomic step that makes it current
         for old in sorted(self.folder.glob("k*[0-9]"), key=lambda d: int(d.name[1:]))[:-self.keep]:
+            if self.on_prune:
+                self.on_prune(json.loads((old / "manifest.json").read_text())["fluid_time"])
             shutil.rmtree(old, ignore_errors=True)
 
     def load(self) -> dict:

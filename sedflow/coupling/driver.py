@@ -259,6 +259,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
     wall0 = time.monotonic()
     fluid = FluidSolver(run_dir / "fluid", run_dir / "fluid" / "log.sedflowFoam", cfg.coupling.timeout,
                         cfg.fluid.ranks)
+    ckpt.on_prune = lambda t: fluid.remove_fields(t, cfg.fluid.write_interval)
     script = run_dir / "dem" / ("restart.in" if resume else "in.liggghts")
     if cfg.dem.ranks > 1 and transport != "files":
         raise DEMError(f"dem.ranks {cfg.dem.ranks} needs the files transport (got --transport {transport})")
@@ -312,7 +313,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
             vtk.write(k, p, flow, coupler.eps_s)
             if every and k % every == 0 and k < n_x:
                 heartbeat.beat(cfg.coupling.timeout + 60, force=True)
-                fluid_time = fluid.checkpoint()
+                fluid_time = fluid.checkpoint(flow.drive)
                 ckpt.save(k, fluid_time, dem, coupler, {**rec.rows(), **frec.rows()})
             lap("record")
             dem.timeout = fluid.timeout = limits.current()

@@ -129,10 +129,39 @@ class FluidSolver:
         self.compute_seconds = float(words[3])
         return self._read_state(float(words[2]))
 
-    def checkpoint(self) -> float:
-        """Have the solver write its fields now; returns their time."""
+    def checkpoint(self, drive: float = float("nan")) -> float:
+        """Have the solver write its fields now, with the driving pressure gradient
+        `drive` for meanVelocityForce to start from; returns their time."""
         self._send("write")     # a field write may take longer than a step: the set timeout
-        return float(self._expect("written", self.configured_timeout)[1])
+        t = float(self._expect("written", self.configured_timeout)[1])
+        if drive == drive:      # not nan: there is a meanVelocityForce
+            for d in self.time_dirs(t):
+                (d / "uniform").mkdir(exist_ok=True)
+                (d / "uniform" / "momentumSourceProperties").write_text(
+                    "FoamFile { version 2.0; format ascii; class dictionary; "
+                    "object momentumSourceProperties; }\n"
+                    f"gradient {drive!r};\n")
+        return t
+
+    def time_dirs(self, t: float) -> list[Path]:
+        """The folders of the fields written at time t (one per processor when parallel)."""
+        roots = sorted(self.case_dir.glob("processor*")) if self.ranks > 1 else [self.case_dir]
+        out = []
+        for root in roots:
+            for d in root.iterdir():
+                try:
+                    if d.is_dir() and abs(float(d.name) - t) <= 1e-9 * max(1.0, abs(t)):
+                        out.append(d)
+                except ValueError:
+                    pass
+        return out
+
+    def remove_fields(self, t: float, write_interval: float) -> None:
+        """Drop the fields of a pruned checkpoint at time t, unless t is a regular write."""
+        if abs(t / write_interval - round(t / write_interval)) < 1e-6:
+            return
+        for d in self.time_dirs(t):
+            shutil.rmtree(d, ignore_errors=True)
 
     def _send(self, line: str) -> None:
         os.write(self._to, (line + "\n").encode())

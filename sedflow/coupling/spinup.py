@@ -77,7 +77,7 @@ def spin_up(run_dir: Path) -> dict:
                     fields = coupler.to_mesh(bed, flow)
                     flow = fluid.step(k, fields)
                     rec.write(k, flow.time, coupler.eps_s, flow, fields)
-            t_end = fluid.checkpoint()
+            t_end = fluid.checkpoint(flow.drive)
     finally:
         remove_exchange_dir(fluid_dir / "exchange")
     if cfg.fluid.ranks > 1:
@@ -91,6 +91,10 @@ def spin_up(run_dir: Path) -> dict:
     for f in last.iterdir():
         if f.is_file():
             shutil.copy2(f, fluid_dir / "0" / f.name)
+    drive = last / "uniform" / "momentumSourceProperties"    # the driving gradient reached
+    if drive.exists():
+        (fluid_dir / "0" / "uniform").mkdir(exist_ok=True)
+        shutil.copy2(drive, fluid_dir / "0" / "uniform" / drive.name)
     for p in dirs:
         shutil.rmtree(p)
     umax = float(np.abs(flow.U[:, 0]).max())

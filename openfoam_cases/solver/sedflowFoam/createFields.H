@@ -69,7 +69,14 @@ forAll(mesh.boundary(), patchi)
     }
 }
 
-// Fluid volume fraction eps_f; set from the particle side at each exchange.
+// Fluid volume fraction eps_f; set from the particle side at each exchange. A
+// restart (a checkpoint's time folder holds it) reads it with its old times, so the
+// first step after the restart is the step the uninterrupted run took.
+const bool restarted = IOobject
+(
+    "voidfraction", runTime.timeName(), mesh, IOobject::MUST_READ
+).typeHeaderOk<volScalarField>(true);
+
 volScalarField voidfraction
 (
     IOobject("voidfraction", runTime.timeName(), mesh,
@@ -78,6 +85,23 @@ volScalarField voidfraction
     dimensionedScalar("one", dimless, 1.0),
     scalarPatchTypes
 );
+if (restarted)
+{
+    // the field and its history (voidfraction_0), as written
+    voidfraction = volScalarField
+    (
+        IOobject("voidfraction", runTime.timeName(), mesh,
+                 IOobject::MUST_READ, IOobject::NO_WRITE),
+        mesh
+    );
+    volScalarField vf0
+    (
+        IOobject("voidfraction_0", runTime.timeName(), mesh,
+                 IOobject::MUST_READ, IOobject::NO_WRITE),
+        mesh
+    );
+    voidfraction.oldTime() = vf0;
+}
 
 // Averaged solid velocity.
 volVectorField Us

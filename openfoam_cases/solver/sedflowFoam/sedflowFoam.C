@@ -122,7 +122,7 @@ int main(int argc, char *argv[])
     io.sendLine("ready " + timeStr());
 
     const bool ddtCorr = pimple.dict().lookupOrDefault<bool>("ddtCorr", true);
-    bool firstExchange = true;
+    bool firstExchange = !restarted;   // a restart has eps_f's history and phi
     bool running = true;   // false once endTime is passed (keep answering)
     double computeSeconds = 0;
 
@@ -174,10 +174,10 @@ int main(int argc, char *argv[])
 
         if (firstExchange)
         {
-            // The solver starts with eps_f = 1 (also after a restart): take the
-            // first particle field as eps_f's history too, and rebuild the
-            // eps_f-weighted flux from it, or d(eps_f)/dt would be a jump
-            // (1 -> 0.4 inside a bed) in the first step.
+            // A fresh start has eps_f = 1: take the first particle field as
+            // eps_f's history too, and rebuild the eps_f-weighted flux from it,
+            // or d(eps_f)/dt would be a jump (1 -> 0.4 inside a bed) in the first
+            // step. (A restart read both; see createFields.H.)
             voidfraction.oldTime() = voidfraction;
             voidfraction.oldTime().oldTime() = voidfraction;
             phi = fvc::flux(voidfraction*U);
