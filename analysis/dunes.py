@@ -215,9 +215,5 @@ def space_time_figure(h5_path: Path, out_png: Path) -> Path:
     fig.colorbar(im, ax=ax, label=r"$h'/d_p$")
     ax.set_xlabel(r"$x/d_p$")
     ax.set_ylabel("t (s)")
-    fig.tight_layout()
-    out_png = Path(out_png)
-    out_png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_png, dpi=150)
-    plt.close(fig)
-    return out_png
+    from sedflow.analysis.figures import save
+    return save(fig, Path(out_png).parent, Path(out_png).stem)

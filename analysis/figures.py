@@ -209,17 +209,22 @@ def table2_comparison(cases) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def table2_figure(table: pd.DataFrame, out_dir: Path) -> Path:
-    """The Table 2 comparison as CSV and as a PNG/SVG table."""
+def table_figure(table: pd.DataFrame, out_dir: Path, name: str, width: float = 10) -> Path:
+    """A comparison table as out_dir/name.csv and as a PNG/SVG table."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out_dir / "table2.csv", index=False, float_format="%.4g")
-    fig, ax = plt.subplots(figsize=(10, 0.6 + 0.35 * (len(table) + 1)))
+    table.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.4g")
+    fig, ax = plt.subplots(figsize=(width, 0.6 + 0.35 * (len(table) + 1)))
     ax.axis("off")
     cells = [[v if isinstance(v, str) else f"{v:.4g}" for v in row] for row in table.values]
     tab = ax.table(cellText=cells, colLabels=list(table.columns), loc="center")
     tab.auto_set_font_size(False)
     tab.set_fontsize(8)
-    return save(fig, out_dir, "table2")
+    return save(fig, out_dir, name)
+
+
+def table2_figure(table: pd.DataFrame, out_dir: Path) -> Path:
+    """The Table 2 comparison as CSV and as a PNG/SVG table."""
+    return table_figure(table, out_dir, "table2")
 
 
 def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:

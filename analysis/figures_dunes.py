@@ -16,6 +16,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from sedflow.analysis.dunes import space_time_figure  # noqa: E402
+from sedflow.analysis.figures import save, table_figure  # noqa: E402
+from sedflow.analysis.metrics import is_reduced  # noqa: E402
 from sedflow.analysis.transport import meyer_peter_mueller, wong_parker  # noqa: E402
 
 FIGURES = {
@@ -52,30 +54,16 @@ def _kind(metrics: dict) -> str:
     return "small_dune" if ref < 4 else "vortex_dune"
 
 
-def _reduced(metrics: dict) -> bool:
-    t = metrics.get("simulated_time")
-    return bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))
-
-
 def load_dune_results(results_dir: Path) -> list[dict]:
     out = []
     for f in sorted(Path(results_dir).glob("*/dunes.h5")):
         m = json.loads((f.parent / "metrics.json").read_text())
-        out.append({"name": f.parent.name, "h5": f, "metrics": m, "kind": _kind(m), "reduced": _reduced(m)})
+        out.append({"name": f.parent.name, "h5": f, "metrics": m, "kind": _kind(m), "reduced": is_reduced(m)})
     return out
 
 
 def _label(c) -> str:
     return c["name"] + (" (reduced)" if c["reduced"] else "")
-
-
-def _save(fig, out_dir: Path, name: str) -> Path:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(out_dir / f"{name}.{ext}", dpi=150)
-    plt.close(fig)
-    return out_dir / f"{name}.png"
 
 
 def fig7(cases, out_dir: Path) -> Path:
@@ -87,7 +75,7 @@ def fig7(cases, out_dir: Path) -> Path:
         ax.imshow(mpimg.imread(png))
         ax.set_title(_label(c), fontsize=9)
         ax.axis("off")
-    return _save(fig, out_dir, "fig7_space_time")
+    return save(fig, out_dir, "fig7_space_time")
 
 
 def fig10(cases, out_dir: Path) -> Path:
@@ -103,7 +91,7 @@ def fig10(cases, out_dir: Path) -> Path:
     ax.set(xlabel=r"$\Phi$", ylabel=r"$q^* = q_p/(u_g d_p)$", yscale="symlog")
     ax.set_yscale("symlog", linthresh=1e-3)
     ax.legend(fontsize=7)
-    return _save(fig, out_dir, "fig10_transport")
+    return save(fig, out_dir, "fig10_transport")
 
 
 def table3_comparison(cases) -> pd.DataFrame:
@@ -117,15 +105,7 @@ def table3_comparison(cases) -> pd.DataFrame:
 
 
 def table3_figure(table: pd.DataFrame, out_dir: Path) -> Path:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out_dir / "table3.csv", index=False, float_format="%.4g")
-    fig, ax = plt.subplots(figsize=(9, 0.6 + 0.35 * (len(table) + 1)))
-    ax.axis("off")
-    cells = [[v if isinstance(v, str) else f"{v:.3g}" for v in row] for row in table.values]
-    tab = ax.table(cellText=cells, colLabels=list(table.columns), loc="center")
-    tab.auto_set_font_size(False)
-    tab.set_fontsize(8)
-    return _save(fig, out_dir, "table3")
+    return table_figure(table, out_dir, "table3", width=9)
 
 
 def make_dune_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:

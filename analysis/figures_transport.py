@@ -15,6 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from sedflow.analysis.figures import save  # noqa: E402
+from sedflow.analysis.metrics import is_reduced  # noqa: E402
 from sedflow.analysis.transport import meyer_peter_mueller, nielsen, wong_parker  # noqa: E402
 
 FIGURES = {
@@ -39,22 +41,8 @@ def _metrics(results_dir: Path) -> dict[str, dict]:
     return {f.parent.name: json.loads(f.read_text()) for f in sorted(Path(results_dir).glob("*/metrics.json"))}
 
 
-def _reduced(m: dict) -> bool:
-    t = m.get("simulated_time")
-    return bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))
-
-
-def _save(fig, out_dir: Path, name: str) -> Path:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(out_dir / f"{name}.{ext}", dpi=150)
-    plt.close(fig)
-    return out_dir / f"{name}.png"
-
-
 def _point(ax, x, y, name, m, marker="o"):
-    reduced = _reduced(m)
+    reduced = is_reduced(m)
     ax.scatter(x, y, marker=marker, facecolor="none" if reduced else "C0", edgecolor="C0",
                label=name + (" (reduced)" if reduced else ""), zorder=3)
 
@@ -70,7 +58,7 @@ def fig11a(runs: dict[str, dict], out_dir: Path) -> Path:
         _point(ax, q["phi"], q["value"], name, m)
     ax.set(xlabel=r"$\Phi$", ylabel=r"$q^*$")
     ax.legend(fontsize=7)
-    return _save(fig, out_dir, "fig11a_transport")
+    return save(fig, out_dir, "fig11a_transport")
 
 
 def fig13(profiles: dict[str, Path], out_dir: Path) -> Path:
@@ -86,7 +74,7 @@ def fig13(profiles: dict[str, Path], out_dir: Path) -> Path:
         ax.set_xlabel(lab + r"$/u_\tau^2$")
     axes[0].set_ylabel(r"$(y - h_b)/d_p$")
     axes[0].legend(fontsize=7)
-    return _save(fig, out_dir, "fig13_reynolds_stress")
+    return save(fig, out_dir, "fig13_reynolds_stress")
 
 
 def fig15(case1: list[dict], out_dir: Path) -> Path:
@@ -102,7 +90,7 @@ def fig15(case1: list[dict], out_dir: Path) -> Path:
         _point(ax, q["phi_pois"], c["scalars"]["Ga"] * q["value"], c["name"], c["metrics"], marker="s")
     ax.set(xlabel=r"$\Phi_{Pois}$", ylabel=r"$q^*$", xscale="log", yscale="log")
     ax.legend(fontsize=6)
-    return _save(fig, out_dir, "fig15_case1_transport")
+    return save(fig, out_dir, "fig15_case1_transport")
 
 
 def fig16(runs: dict[str, dict], out_dir: Path) -> Path:
@@ -112,7 +100,7 @@ def fig16(runs: dict[str, dict], out_dir: Path) -> Path:
         _point(ax, m["suspended_fraction"]["u_tau_over_u_term"], m["transport_rate_q_star"]["value"], name, m)
     ax.set(xlabel=r"$u_\tau / u_{term}$", ylabel=r"$q^*$")
     ax.legend(fontsize=6)
-    return _save(fig, out_dir, "fig16_bagnold")
+    return save(fig, out_dir, "fig16_bagnold")
 
 
 def make_transport_figures(results_dir: Path, out_dir: Path, sweep: list[str] | None = None) -> dict[str, Path]:

@@ -14,3 +14,9 @@ def metric(value: float, reference: float, tolerance: float, unit: str,
     err = abs(value - reference) if absolute else abs(value - reference) / abs(reference)
     return {"value": value, "reference": reference, "tolerance": tolerance, "unit": unit,
             "pass": bool(err <= tolerance), **extra}
+
+
+def is_reduced(metrics: dict) -> bool:
+    """A run shorter than the paper's: its `simulated_time` is below the reference."""
+    t = metrics.get("simulated_time")
+    return bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))

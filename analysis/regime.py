@@ -145,12 +145,8 @@ def regime_figure(points: dict[str, dict], out_png: Path) -> Path:
            xlim=(10, 1e5), ylim=(ga[0], ga[-1]))
     ax.legend(fontsize=6, loc="lower right", ncol=2)
     ax.set_title(r"threshold of motion: $\Phi_{Pois}$ = 0.12 $\pm$ 0.03 (grey)", fontsize=8)
-    fig.tight_layout()
-    out_png = Path(out_png)
-    out_png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_png, dpi=150)
-    plt.close(fig)
-    return out_png
+    from sedflow.analysis.figures import save
+    return save(fig, Path(out_png).parent, Path(out_png).stem)
 
 
 def write_regime_map(catalogue_path: Path, results: Path, out_dir: Path) -> dict:

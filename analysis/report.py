@@ -14,6 +14,7 @@ import jinja2
 
 import sedflow
 from sedflow.analysis.figures import FIGURES, make_figures
+from sedflow.analysis.metrics import is_reduced
 from sedflow.analysis.figures_dunes import FIGURES as DUNE_FIGURES
 from sedflow.analysis.figures_transport import FIGURES as TRANSPORT_FIGURES
 
@@ -30,8 +31,7 @@ def collect_metrics(results_dir: Path) -> list[dict]:
     rows = []
     for f in sorted(Path(results_dir).glob("*/metrics.json")):
         metrics = json.loads(f.read_text())
-        t = metrics.get("simulated_time")
-        reduced = bool(t and t["value"] < t["reference"] * (1 - t["tolerance"]))
+        reduced = is_reduced(metrics)
         for name, m in metrics.items():
             rows.append({"case": f.parent.name, "metric": name, **m,
                          "kind": m.get("comparison") or ("absolute" if name.endswith("_abs") else "relative"),
