@@ -224,3 +224,9 @@ cases:
       placement: {kind: lattice, region: [0, 0.0044, 0, 0.0044, 0, 0.0044], spacing: 0.00055}
     coupling: {end_time: 0.05, drag: gidaspow, averaging: {weights: cell}}
     output: {particle_interval: 50}
+  # The same bed with the flow upward through it (CFDEMcoupling's Ergun test: flow along
+  # gravity's axis), periodic in all three directions: the same Ergun gradient.
+  packed_bed_upward:
+    extends: packed_bed
+    domain: {periodic: [true, true, true]}
+    fluid: {flow_direction: [0, 1, 0]}

@@ -35,7 +35,7 @@ def context(cfg: CaseConfig) -> dict:
     g = cfg.gravity
     g_mag = math.sqrt(sum(c * c for c in g))
     cyclic = []
-    for ax, (a, b) in ((0, ("left", "right")), (2, ("front", "back"))):
+    for ax, (a, b) in ((0, ("left", "right")), (1, ("bottom", "top")), (2, ("front", "back"))):
         if cfg.domain.periodic[ax]:
             cyclic += [a, b]
     ctx = cfg.model_dump()

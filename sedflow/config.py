@@ -49,8 +49,6 @@ class Domain(_Strict):
     def _check(self):
         if min(self.size) <= 0 or min(self.cells) < 1:
             raise ValueError("size must be > 0 and cells >= 1")
-        if self.periodic[1]:
-            raise ValueError("periodic[1] (y) must be false: y is bounded by walls")
         g = np.array(self.grading_y, dtype=float).reshape(-1, 3)
         if (g <= 0).any() or abs(g[:, 0].sum() - 1) > 1e-6 or abs(g[:, 1].sum() - 1) > 1e-6:
             raise ValueError(f"grading_y: each part is (fraction of Ly, fraction of Ny, expansion "
@@ -65,6 +63,8 @@ class Fluid(_Strict):
     timestep: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description="CFD time step, s; auto: one per exchange")
     turbulence: Literal["laminar", "LES"] = "laminar"
     mean_velocity: float | None = Field(None, description="bulk velocity in x held by meanVelocityForce, m/s")
+    flow_direction: tuple[float, float, float] = Field((1.0, 0.0, 0.0), description="direction of "
+                                                       "mean_velocity (normalised), e.g. [0, 1, 0]: upward")
     top: Literal["wall", "slip"] = "wall"
     bottom: Literal["wall", "slip"] = "wall"
     # poiseuille: a parabolic profile over the settled bed with the bulk velocity, so a
@@ -77,8 +77,19 @@ class Fluid(_Strict):
     write_interval: float = Field(0.1, gt=0, description="simulated seconds between OpenFOAM field writes")
     ranks: int = Field(1, ge=1, description="MPI ranks of sedflowFoam (decomposePar: slabs along x)")
 
+    @field_validator("flow_direction")
+    @classmethod
+    def _unit(cls, d):
+        n = sum(c * c for c in d) ** 0.5
+        if not n > 0:
+            raise ValueError("must not be zero; e.g. [1, 0, 0] (streamwise) or [0, 1, 0] (upward)")
+        return tuple(c / n for c in d)
+
     @model_validator(mode="after")
     def _check(self):
+        if self.initial == "poiseuille" and self.flow_direction != (1.0, 0.0, 0.0):
+            raise ValueError("initial: poiseuille is a profile in x over the bed; use initial: rest "
+                             "for flow_direction other than [1, 0, 0]")
         if self.perturbation > 0 and self.initial != "poiseuille":
             raise ValueError("perturbation: perturbs the initial profile; set initial: poiseuille "
                              "(or perturbation: 0)")
@@ -344,6 +355,10 @@ def _check_fits(cfg: "CaseConfig") -> None:
     pl, count = cfg.particles.placement, cfg.particles.count
     if not any(cfg.gravity):
         raise ValueError("gravity: must not be zero (the bed settles and Ga is defined by it)")
+    if cfg.domain.periodic[1] and not (pl.kind == "lattice" and pl.region[3] <= cfg.particles.frozen_layers * d):
+        raise ValueError("domain.periodic: y periodic needs a fixed bed (placement lattice, every grain "
+                         "frozen by particles.frozen_layers); moving grains would fall through it for "
+                         "ever, as the mixture's weight is not balanced (not supported yet)")
     if d >= min(L):
         raise ValueError(f"particles.diameter: {d:g} m does not fit the domain {list(L)}; "
                          "use a smaller grain or a larger domain.size")

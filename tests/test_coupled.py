@@ -179,6 +179,23 @@ def test_packed_bed_needs_the_ergun_pressure_gradient(tmp_path, model, forces):
     assert m["value"] == pytest.approx(m["reference"], rel=1e-6)   # uniform bed: exact
 
 
+def test_upward_flow_through_a_fixed_bed_in_a_periodic_box(tmp_path):
+    """Flow along y (gravity's axis) through the frozen lattice, periodic in x, y and z:
+    the Ergun gradient as in x, and the fluid moves along y only."""
+    import foamlib
+    from sedflow.analysis.packed_bed import packed_bed_metrics
+    run = prepare(tmp_path, "packed_bed_upward", coupling={"end_time": 0.03})
+    assert "ylo yhi" in (run / "dem" / "bed.data").read_text()
+    assert "boundary        p p p" in (run / "dem" / "in.liggghts").read_text()
+    run_case(run)
+    m = packed_bed_metrics(run)["pressure_gradient"]
+    assert m["pass"] and m["value"] == pytest.approx(m["reference"], rel=1e-6), m
+    last = max((p for p in (run / "fluid").iterdir() if p.name.replace(".", "").isdigit()), key=lambda p: float(p.name))
+    U = np.asarray(foamlib.FoamFieldFile(last / "U").internal_field)
+    assert U[:, 1].mean() == pytest.approx(2.0e-4, rel=1e-6)     # meanVelocityForce's mean of U
+    assert np.abs(U[:, [0, 2]]).max() < 1e-6 * np.abs(U[:, 1]).max() + 1e-12
+
+
 def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     over = dict(coupling={"end_time": 0.04}, output={"particle_interval": 1, "checkpoint_interval": 100})
     whole = prepare(tmp_path, "cloud", "whole", **over)

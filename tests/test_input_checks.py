@@ -38,7 +38,10 @@ BAD = [
     ("settling", {"fluid.timestep": math.nan}, "fluid.timestep"),
     ("settling", {"fluid.turbulence": "RANS"}, "fluid.turbulence"),
     ("settling", {"fluid.top": "open"}, "fluid.top"),
-    ("case1a", {"fluid.ranks": 3}, "fluid.ranks"),               # 16 cells in x: no equal slabs
+    ("case1a", {"fluid.ranks": 3}, "fluid.ranks"),
+    ("case1a", {"fluid.flow_direction": [0, 0, 0]}, "fluid.flow_direction"),
+    ("case1a", {"fluid.flow_direction": [0, 1, 0]}, "initial"),      # a poiseuille profile is in x
+    ("case1a", {"domain.periodic": [True, True, True]}, "domain.periodic"),   # a bed needs a floor               # 16 cells in x: no equal slabs
     ("case1a", {"fluid.perturbation": 0.1, "fluid.initial": "rest"}, "perturbation"),
     ("case1a", {"fluid.spinup": -1.0}, "fluid.spinup"),
     ("case1a", {"regime": "ripples"}, "regime"),
