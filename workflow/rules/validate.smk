@@ -142,6 +142,14 @@ rule bench_overhead:
         "python benchmarks/bench_overhead.py runs/bench_overhead {output}"
 
 
+rule bench_scaling:
+    # 10,000 to 330,000 grains, a few exchanges each: cost per grain-step, parts, memory
+    output:
+        "results/bench_scaling/metrics.json",
+    shell:
+        "python benchmarks/bench_scaling.py {config[catalogue]} runs/bench_scaling results/bench_scaling"
+
+
 rule bench_parallel:
     # (DEM ranks, fluid ranks) arrangements on the Case-1a-sized run; metrics.json + table.md
     output:
