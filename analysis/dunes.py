@@ -198,7 +198,54 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
         for k, v in s.items():
             f.attrs[k] = v
     (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    with h5py.File(run_dir / "output" / "particles.h5") as f:
+        side_view_figure(f["x"][-1], f["v"][-1, :, 0], s["dp"], float(t[-1]), out_dir / "fig8_side_view.png")
+    snapshots = sorted((run_dir / "output" / "vtk").glob("fluid_*.vtu"))
+    if snapshots:
+        q_criterion_figure(snapshots[-1], out_dir / "fig9_q_criterion.png")
     return m
+
+
+def side_view_figure(x: np.ndarray, vx: np.ndarray, dp: float, t: float, out_png: Path) -> Path:
+    """Fig. 8: the grains seen from the side (x, y), coloured by their streamwise speed."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    order = np.argsort(x[:, 2])          # nearest (largest z) drawn last
+    fig, ax = plt.subplots(figsize=(8, 2.6))
+    sc = ax.scatter(x[order, 0] / dp, x[order, 1] / dp, c=vx[order], s=1.5, cmap="viridis", lw=0)
+    fig.colorbar(sc, ax=ax, label=r"$u_{p,x}$ (m/s)")
+    ax.set(xlabel=r"$x/d_p$", ylabel=r"$y/d_p$", aspect="equal", title=f"t = {t:.3g} s")
+    from sedflow.analysis.figures import save
+    return save(fig, Path(out_png).parent, Path(out_png).stem)
+
+
+def q_criterion_figure(vtu: Path, out_png: Path, level: float = 0.2) -> Path | None:
+    """Fig. 9: iso-surface of the Q-criterion Q = (|Omega|^2 - |S|^2)/2 of a fluid VTK
+    snapshot at `level` times its 99th percentile, rendered off-screen with pyvista;
+    None (and no figure) where pyvista is not installed."""
+    try:
+        import pyvista as pv
+    except ImportError:
+        return None
+    mesh = pv.read(str(vtu)).cell_data_to_point_data()
+    q = mesh.compute_derivative(scalars="U", qcriterion=True, preference="point")
+    qv = np.asarray(q["qcriterion"])
+    positive = qv[qv > 0]
+    if positive.size == 0:
+        return None
+    surf = q.contour([level * float(np.percentile(positive, 99))], scalars="qcriterion")
+    p = pv.Plotter(off_screen=True, window_size=(1000, 500))
+    p.add_mesh(mesh.outline(), color="k")
+    if surf.n_points:
+        p.add_mesh(surf, scalars=np.asarray(surf["U"])[:, 0] if "U" in surf.array_names else None,
+                   cmap="coolwarm", scalar_bar_args={"title": "Ux (m/s)"})
+    p.view_vector((1.0, 0.8, 1.5), viewup=(0, 1, 0))     # y is up
+    out_png = Path(out_png)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    p.screenshot(str(out_png))
+    p.close()
+    return out_png
 
 
 def space_time_figure(h5_path: Path, out_png: Path) -> Path:

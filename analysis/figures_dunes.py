@@ -34,6 +34,11 @@ FIGURES = {
                         "grains.",
                         "Sun & Xiao (2016) Fig. 10: Meyer-Peter & Mueller 8 (Phi - 0.047)^1.5, "
                         "Wong & Parker (2006) 3.97 (Phi - 0.0495)^1.5."),
+    "fig8_side_view": ("The grains seen from the side at the end of each dune run, coloured by "
+                       "their streamwise speed.", "Sun & Xiao (2016) Fig. 8; Ouriemi et al. (2009)."),
+    "fig9_q_criterion": ("Iso-surface of the Q-criterion (0.2 of its 99th percentile) of the last "
+                         "fluid snapshot, coloured by Ux (pyvista, off-screen).",
+                         "Sun & Xiao (2016) Fig. 9: vortex shedding behind the vortex dune."),
     "table3": ("Dune height, wavelength and migration speed: ours beside the paper's CFD-DEM, "
                "DNS and experiments.", "Sun & Xiao (2016) Table 3."),
 }
@@ -66,16 +71,23 @@ def _label(c) -> str:
     return c["name"] + (" (reduced)" if c["reduced"] else "")
 
 
-def fig7(cases, out_dir: Path) -> Path:
-    """One space-time panel per dune case, composed from each case's own plot."""
+def panels(cases, pngs, out_dir: Path, name: str, vertical: bool = False) -> Path:
+    """One figure of each case's own plot, side by side (or one above the other)."""
     import matplotlib.image as mpimg
-    pngs = [space_time_figure(c["h5"], out_dir / f"fig7_{c['name']}.png") for c in cases]
-    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), squeeze=False)
-    for ax, c, png in zip(axes[0], cases, pngs):
+    shape = (len(cases), 1) if vertical else (1, len(cases))
+    size = (9, 3 * len(cases)) if vertical else (5 * len(cases), 4)
+    fig, axes = plt.subplots(*shape, figsize=size, squeeze=False)
+    for ax, c, png in zip(axes.ravel(), cases, pngs):
         ax.imshow(mpimg.imread(png))
         ax.set_title(_label(c), fontsize=9)
         ax.axis("off")
-    return save(fig, out_dir, "fig7_space_time")
+    return save(fig, out_dir, name)
+
+
+def fig7(cases, out_dir: Path) -> Path:
+    """One space-time panel per dune case."""
+    pngs = [space_time_figure(c["h5"], out_dir / f"fig7_{c['name']}.png") for c in cases]
+    return panels(cases, pngs, out_dir, "fig7_space_time")
 
 
 def fig10(cases, out_dir: Path) -> Path:
@@ -120,4 +132,10 @@ def make_dune_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
     if cases:
         out.update(fig7_space_time=fig7(cases, out_dir), fig10_transport=fig10(cases, out_dir),
                    table3=table3_figure(table3_comparison(cases), out_dir))
+        # Fig. 8 and 9 are made by the dune analysis from the run (grains, fluid VTK)
+        for name in ("fig8_side_view", "fig9_q_criterion"):
+            have = [c for c in cases if (c["h5"].parent / f"{name}.png").exists()]
+            if have:
+                out[name] = panels(have, [c["h5"].parent / f"{name}.png" for c in have], out_dir, name,
+                                   vertical=True)
     return out

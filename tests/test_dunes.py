@@ -133,7 +133,7 @@ def test_dune_figures_and_report(tmp_path):
     (tmp_path / "res").rename(results / "case2a_laptop")
     write_regime_map("config/cases.yaml", results, results / "regime_map")
     figs = make_dune_figures(results, tmp_path / "figs")
-    assert sorted(figs) == ["fig10_transport", "fig2_regime_map", "fig7_space_time", "table3"]
+    assert sorted(figs) == ["fig10_transport", "fig2_regime_map", "fig7_space_time", "fig8_side_view", "table3"]
     assert all(p.stat().st_size > 1000 for p in figs.values())
     t = table3_comparison(load_dune_results(results))
     assert list(t["case"].unique()) == ["case2a_laptop (reduced)"] and len(t) == 3
@@ -144,3 +144,29 @@ def test_dune_figures_and_report(tmp_path):
     for name in figs:
         assert f'id="{name}"' in html
     assert "case2a_laptop" in html
+
+
+def test_side_view_and_q_criterion_figures(tmp_path):
+    """Fig. 8 from a run's last record and Fig. 9 from a fluid snapshot written by the
+    run's own VtkWriter: a Taylor-Green vortex field, which has Q > 0 in its cores."""
+    import types
+    from sedflow.coupling.fluid import FluidState
+    from sedflow.coupling.mesh import Grid
+    from sedflow.coupling.record import VtkWriter
+    n = (12, 12, 4)
+    c = [(np.arange(k) + 0.5) / k * L for k, L in zip(n, (1.0, 1.0, 0.3))]
+    X, Y, Z = np.meshgrid(*c, indexing="ij")
+    C = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+    grid = Grid.from_cells(C, np.full(len(C), 1.0 / C.shape[0]), (0, 0, 0), (1.0, 1.0, 0.3), (True, False, True))
+    k = 2 * np.pi
+    U = np.column_stack([np.sin(k * C[:, 0]) * np.cos(k * C[:, 1]), -np.cos(k * C[:, 0]) * np.sin(k * C[:, 1]),
+                         np.zeros(len(C))])
+    flow = FluidState(0.0, U, np.zeros_like(U), np.zeros_like(U), np.zeros_like(U))
+    x = np.random.default_rng(0).uniform(0, 0.3, (50, 3))
+    p = types.SimpleNamespace(ids=np.arange(50), x=x, v=np.zeros_like(x), omega=np.zeros_like(x),
+                              radius=np.full(50, 0.01), type=np.ones(50, int), time=0.0)
+    VtkWriter(tmp_path / "vtk", 1, grid).write(1, p, flow, np.zeros(len(C)))
+    png = dunes.q_criterion_figure(tmp_path / "vtk" / "fluid_0000001.vtu", tmp_path / "q.png")
+    assert png is not None and png.stat().st_size > 5000
+    side = dunes.side_view_figure(x, x[:, 0], 0.01, 0.5, tmp_path / "side.png")
+    assert side.stat().st_size > 5000
