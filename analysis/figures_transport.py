@@ -31,6 +31,12 @@ FIGURES = {
                               "experimental threshold 0.12 +- 0.03.",
                               "Sun & Xiao (2016) Fig. 15; Aussillous et al. (2013); the DNS "
                               "regression 1.66 Phi^3.08 (as q*: times Ga)."),
+    "fig17_flux_split": ("Streamwise grain flux per unit height of the Case 3 runs: all grains and "
+                         "the suspended ones by the velocity criterion ux > 3 u_term.",
+                         "Sun & Xiao (2016) Fig. 17."),
+    "fig18_solid_fraction_split": ("eps_s(y) with the heights where it falls through 0.1 and 0.3, the "
+                                   "position criteria of bedload against suspended load.",
+                                   "Sun & Xiao (2016) Fig. 18."),
     "fig16_bagnold": ("Transport rate of a velocity sweep against u_tau/u_term, u_term the "
                       "Schiller-Naumann fall velocity; Bagnold's criterion u_tau = u_term dashed.",
                       "Sun & Xiao (2016) Fig. 16."),
@@ -103,6 +109,27 @@ def fig16(runs: dict[str, dict], out_dir: Path) -> Path:
     return save(fig, out_dir, "fig16_bagnold")
 
 
+def fig17_18(profiles: dict[str, Path], out_dir: Path) -> tuple[Path, Path]:
+    """Fig. 17: the grain flux per unit height, all grains and the suspended ones (ux >
+    3 u_term); Fig. 18: eps_s(y) with the 0.1 and 0.3 levels that split bedload from
+    suspended load by position."""
+    f17, a17 = plt.subplots(figsize=(5, 4))
+    f18, a18 = plt.subplots(figsize=(5, 4))
+    for i, (name, path) in enumerate(profiles.items()):
+        with h5py.File(path) as f:
+            y, dp = f["y"][:], f.attrs["dp"]
+            a17.plot(f["flux_y"][:], y / dp, color=f"C{i}", label=f"{name}: all")
+            a17.plot(f["flux_y_suspended"][:], y / dp, color=f"C{i}", ls="--", label=f"{name}: ux > 3 u_term")
+            a18.plot(f["eps_s"][:], y / dp, color=f"C{i}", label=name)
+            for level, ls in (("y_eps_0_1", ":"), ("y_eps_0_3", "-.")):
+                a18.axhline(f.attrs[level] / dp, color=f"C{i}", ls=ls, lw=0.8)
+    a17.set(xlabel=r"grain flux density $\int u_{p,x} dV / (L_x L_z \Delta y)$ (m/s)", ylabel=r"$y/d_p$")
+    a18.set(xlabel=r"$\varepsilon_s$", ylabel=r"$y/d_p$", title=r"dotted: $\varepsilon_s$ = 0.1, dash-dot: 0.3")
+    a17.legend(fontsize=6)
+    a18.legend(fontsize=6)
+    return save(f17, out_dir, "fig17_flux_split"), save(f18, out_dir, "fig18_solid_fraction_split")
+
+
 def make_transport_figures(results_dir: Path, out_dir: Path, sweep: list[str] | None = None) -> dict[str, Path]:
     """The figures whose inputs are in results_dir. Case 3 runs: results with profiles.h5;
     Fig. 16 uses `sweep` (the cases of a sweep), else every Case 3 run."""
@@ -114,7 +141,9 @@ def make_transport_figures(results_dir: Path, out_dir: Path, sweep: list[str] | 
     out = {}
     if case3:
         out["fig11a_transport"] = fig11a(case3, out_dir)
-        out["fig13_reynolds_stress"] = fig13({n: results_dir / n / "profiles.h5" for n in case3}, out_dir)
+        profiles = {n: results_dir / n / "profiles.h5" for n in case3}
+        out["fig13_reynolds_stress"] = fig13(profiles, out_dir)
+        out["fig17_flux_split"], out["fig18_solid_fraction_split"] = fig17_18(profiles, out_dir)
         members = {n: case3[n] for n in (sweep or case3) if n in case3}
         out["fig16_bagnold"] = fig16(members, out_dir)
     if case1:

@@ -173,6 +173,14 @@ def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
     for level in (0.1, 0.3):
         above = x[:, :, 1] > crossing_height(L["y"], L["eps_s"], level)
         split[f"eps_{level}"] = suspended_fraction(vx, above)
+    # streamwise grain flux per unit height, all grains and those with ux > 3 u_term, on the
+    # fluid's layers (Fig. 17); the eps_s = 0.1 and 0.3 heights for Fig. 18
+    edges = L["y_edges"]
+    vol = math.pi / 6 * dp ** 3 / (lx * lz * np.diff(edges))
+    fast = split_by_velocity(vx, u_term)
+    flux_y = np.stack([np.histogram(x[:, :, 1].ravel(), edges, weights=w.ravel())[0]
+                       for w in (vx, np.where(fast, vx, 0.0))]) * vol / x.shape[0]
+    levels = [crossing_height(L["y"], L["eps_s"], level) for level in (0.1, 0.3)]
     reduced = float(t[-1]) < 0.99 * PAPER_DURATION
     only = {"report_only": True} if reduced else {}
     bottom = (L["y"] > dp) & (L["y"] < 3 * dp)
@@ -189,8 +197,10 @@ def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
                                       by_eps_0_1=split["eps_0.1"], by_eps_0_3=split["eps_0.3"],
                                       u_term=u_term, u_tau_over_u_term=flow["u_tau"] / u_term)}
     profiles = {"y": L["y"], "U": L["U"], "R": L["R"], "eps_s": L["eps_s"], "tau": flow["tau"],
+                "flux_y": flux_y[0], "flux_y_suspended": flux_y[1],
                 "scalars": {"hb": flow["hb"], "u_tau": flow["u_tau"], "phi": phi, "q_star": q_star,
-                            "u_term": u_term, "re_tau": flow["re_tau"]}}
+                            "u_term": u_term, "re_tau": flow["re_tau"], "dp": dp,
+                            "y_eps_0_1": levels[0], "y_eps_0_3": levels[1]}}
     return m, profiles
 
 

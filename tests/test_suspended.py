@@ -132,6 +132,12 @@ def test_case3_metrics_on_a_synthetic_run(tmp_path):
     import h5py
     with h5py.File(tmp_path / "res" / "profiles.h5") as f:
         assert f.attrs["u_tau"] == pytest.approx(0.04, rel=0.02)
+        # the flux profile integrates to Eq. 9's qp = pi dp^3 / (6 Lx Lz) sum(vx), and its
+        # suspended part to that of the 30 fast grains
+        dy = 0.04 / 400
+        vp = math.pi / 6 * 5e-4 ** 3 / (0.06 * 0.008)
+        assert (f["flux_y"][:] * dy).sum() == pytest.approx(vp * (30 * 0.5 + 70 * 0.01), rel=1e-9)
+        assert (f["flux_y_suspended"][:] * dy).sum() == pytest.approx(vp * 30 * 0.5, rel=1e-9)
 
 
 def test_les_check_on_a_synthetic_spinup(tmp_path):
@@ -154,5 +160,6 @@ def test_transport_figures_from_synthetic_case3_results(tmp_path):
         s.write_flow_metrics(run, results / name, "suspended")
     shutil.copytree("docs/validation/case1d", results / "case1d")
     figs = make_transport_figures(results, tmp_path / "figs", ["case3_sweep_Ubar0.7", "case3_sweep_Ubar1.05"])
-    assert sorted(figs) == ["fig11a_transport", "fig13_reynolds_stress", "fig15_case1_transport", "fig16_bagnold"]
+    assert sorted(figs) == ["fig11a_transport", "fig13_reynolds_stress", "fig15_case1_transport", "fig16_bagnold",
+                           "fig17_flux_split", "fig18_solid_fraction_split"]
     assert all(p.stat().st_size > 1000 for p in figs.values())
