@@ -52,11 +52,12 @@ def hm_regression(phi):
     return 38.01 * np.asarray(phi, dtype=float) ** 2.03
 
 
-def table2_row(case_name: str) -> tuple[str, dict]:
-    """The Table 2 row a case name refers to: 'case1a', 'case1a_smoke', '1b-long' -> '1a', ..."""
+def table2_row(case_name: str) -> tuple[str, dict | None]:
+    """The Table 2 row a case name refers to: 'case1a', 'case1a_smoke', '1b-long' -> '1a', ...;
+    ('-', None) for a flat-bed case of the user's own (no Table 2 row)."""
     m = re.search(r"1([a-g])(?![a-z])", case_name.lower())
     if not m:
-        raise KeyError(f"{case_name!r} names no Table 2 case (expected 1a..1g in the name)")
+        return "-", None
     key = "1" + m.group(1)
     return key, TABLE2[key]
 
@@ -323,13 +324,16 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
     }
 
 
-def metrics_from_analysis(a: dict, row: dict) -> dict:
-    """The Case 1 metrics (metric shape) from `analyse_case1` output and a TABLE2 row."""
+def metrics_from_analysis(a: dict, row: dict | None) -> dict:
+    """The Case 1 metrics (metric shape) from `analyse_case1` output and a TABLE2 row. A
+    case without one (the user's own flat bed) is held to what holds for any flat bed in
+    motion: the DNS regressions at its measured Phi_Pois, h*/hf and no drag in clear
+    fluid; its eps_bed is reported against Table 2's mean (0.60)."""
     s = a["scalars"]
     dp, phi = s["dp"], s["phi_pois"]
     qvd = s["q_visc_D"]
     out = {
-        "phi_pois": metric(phi, row["phi_pois"], 0.25, "-", report_only=True),
+        **({"phi_pois": metric(phi, row["phi_pois"], 0.25, "-", report_only=True)} if row else {}),
         "simulated_time": metric(s["t_end"], 3.0, 0.01, "s",
                                  reference_source="Sun & Xiao (2016) / SediFoam BL24 endTime"),
         "qp_over_qviscD": metric(s["qp_mean"] / qvd, float(qp_regression(phi)), 0.25, "-",
@@ -339,9 +343,10 @@ def metrics_from_analysis(a: dict, row: dict) -> dict:
         "hm_over_dp": metric(s["hm"] / dp, float(hm_regression(phi)), 0.25, "-", phi_pois=phi,
                              stderr=s["hm_err"] / dp,
                              reference_source="38.01 Phi_Pois^2.03 at the measured Phi_Pois"),
-        "eps_bed_abs": metric(s["eps_bed"], row["eps_bed"], 0.03, "-", absolute=True),
-        "hf_over_dp": metric(s["hf"] / dp, row["hf_over_dp"], 0.05, "-"),
-        "re_bulk": metric(s["re_bulk"], row["Re"], 0.1, "-"),
+        "eps_bed_abs": metric(s["eps_bed"], row["eps_bed"] if row else 0.60, 0.03, "-", absolute=True,
+                              **({} if row else {"report_only": True})),
+        **({"hf_over_dp": metric(s["hf"] / dp, row["hf_over_dp"], 0.05, "-"),
+            "re_bulk": metric(s["re_bulk"], row["Re"], 0.1, "-")} if row else {}),
         "h_star_over_hf_abs": metric(s["h_star"] / s["hf"], 0.6, 0.1, "-", absolute=True,
                                      reference_source="Fig. 5d: 0.5-0.7"),
     }

@@ -45,9 +45,10 @@ FIGURES = {
 
 
 def load_results(results_dir: Path) -> list[dict]:
-    """Every results_dir/case1*/ holding a series.h5, read, with its metrics.json (if any)."""
+    """Every results_dir/<case>/ holding a series.h5 (the flat-bed analysis: Case 1 and the
+    user's own flat beds), read, with its metrics.json (if any)."""
     cases = []
-    for d in sorted(Path(results_dir).glob("case1*")):
+    for d in sorted(Path(results_dir).glob("*")):
         if not (d / "series.h5").is_file():
             continue
         s = read_series(d / "series.h5")
@@ -199,7 +200,7 @@ def fig_drag_profile(cases, out_dir: Path) -> Path:
 def table2_comparison(cases) -> pd.DataFrame:
     """One row per case: ours and the paper's Re_bulk, hf/dp, Phi_Pois, eps_bed."""
     rows = []
-    for c in cases:
+    for c in (c for c in cases if c["table2"] in TABLE2):     # a case of the user's own has no row
         s, ref = c["scalars"], TABLE2[c["table2"]]
         rows.append({"case": c["name"], "table2": c["table2"],
                      "Re": s["re_bulk"], "Re_paper": ref["Re"],
@@ -241,7 +242,8 @@ def make_figures(results_dir: Path, out_dir: Path) -> dict[str, Path]:
             "fig5b_velocity_normalised": fig5b(cases, out_dir),
             "fig_qp_time": fig_qp_time(cases, out_dir),
             "fig_drag_profile": fig_drag_profile(cases, out_dir),
-            "table2": table2_figure(table2_comparison(cases), out_dir), **out}
+            **({"table2": table2_figure(t2, out_dir)} if len(t2 := table2_comparison(cases)) else {}),
+            **out}
 
 
 if __name__ == "__main__":      # python -m sedflow.analysis.figures RESULTS_DIR OUT_DIR

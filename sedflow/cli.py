@@ -50,6 +50,26 @@ def _flow(a):
     print(json.dumps(write_flow_metrics(Path(a.run_dir), Path(a.out_dir), a.kind), indent=2))
 
 
+def _analyse(a):
+    """The analysis the case's stated regime calls for (a new case needs no rule of its own)."""
+    import yaml
+    run, out = Path(a.run_dir), Path(a.out_dir)
+    regime = yaml.safe_load((run / "case.yaml").read_text()).get("regime")
+    if regime == "flat bed in motion":
+        from sedflow.analysis.case1 import write_case1
+        m = write_case1(run, out, run.name)
+    elif regime in ("small dune", "vortex dune"):
+        from sedflow.analysis.dunes import write_dunes
+        m = write_dunes(run, out, regime.replace(" ", "_"))
+    elif regime == "suspended":
+        from sedflow.analysis.suspended import write_flow_metrics
+        m = write_flow_metrics(run, out, "suspended")
+    else:
+        raise SystemExit(f"{run}: no analysis for regime {regime!r}; set the case's `regime:` to "
+                         "flat bed in motion, small dune, vortex dune or suspended")
+    print(json.dumps(m, indent=2))
+
+
 def _run(a):
     from sedflow.coupling.driver import run_case
     timing = run_case(Path(a.run_dir), a.transport, a.fresh)
@@ -132,6 +152,10 @@ def main(argv=None) -> int:
     p.add_argument("--reduced", action="store_true",
                    help="a reduced (laptop) run: metrics reported, not held against Table 3")
     p.set_defaults(func=_dunes)
+    p = sub.add_parser("metrics", help="the analysis of the case's regime (flat bed, dune, suspended)")
+    p.add_argument("run_dir")
+    p.add_argument("out_dir")
+    p.set_defaults(func=_analyse)
     p = sub.add_parser("flow-metrics", help="turbulent flow over the bed: Case 3 (suspended) or the LES check")
     p.add_argument("run_dir")
     p.add_argument("out_dir")

@@ -170,8 +170,7 @@ def test_table2_row_names():
     assert c1.table2_row("case1a")[0] == "1a"
     assert c1.table2_row("case1c_smoke")[0] == "1c"
     assert c1.table2_row("1g")[1]["Re"] == 180
-    with pytest.raises(KeyError):
-        c1.table2_row("settling")
+    assert c1.table2_row("my_flat_bed") == ("-", None)       # a case of the user's own
 
 
 def test_analyse_case1_on_a_synthetic_run(tmp_path):
@@ -211,6 +210,20 @@ def test_write_case1_files_and_metric_shape(tmp_path):
     assert s["case"] == "case1a_test" and s["table2"] == "1a"
     assert s["qp"].shape == (4,) and s["Ux"].shape == (400,)
     assert s["scalars"]["hf"] == pytest.approx(known["ly"] - known["hb"], abs=0.02 * DP)
+
+
+def test_a_flat_bed_of_the_users_own_is_held_to_the_regressions(tmp_path):
+    """No Table 2 row: the DNS regressions at its measured Phi, h*/hf, eps_bed reported;
+    the figures and the Table 2 comparison take it without a row."""
+    from sedflow.analysis.figures import make_figures, table2_comparison, load_results
+    known = make_run(tmp_path, "my_flat_bed")
+    m = c1.write_case1(known["run"], tmp_path / "res" / "my_flat_bed")
+    assert "hf_over_dp" not in m and "re_bulk" not in m and "phi_pois" not in m
+    phi = m["qp_over_qviscD"]["phi_pois"]
+    assert m["qp_over_qviscD"]["reference"] == pytest.approx(1.66 * phi ** 3.08)
+    assert m["eps_bed_abs"]["reference"] == 0.60 and m["eps_bed_abs"]["report_only"]
+    assert len(table2_comparison(load_results(tmp_path / "res"))) == 0
+    assert "fig3a_flux" in make_figures(tmp_path / "res", tmp_path / "figs")
 
 
 # ---------------------------------------------------------------- figures and report

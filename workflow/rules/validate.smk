@@ -93,6 +93,20 @@ rule sweep_figures:
         "python -m sedflow.analysis.figures_transport results results/{wildcards.sweep} {params.members}"
 
 
+rule metrics:
+    # any other case: the analysis of the regime it states (`regime:` in the catalogue), so
+    # a new case needs a catalogue entry only
+    input:
+        "runs/{case}/output/timing.json",
+    output:
+        "results/{case}/metrics.json",
+    shell:
+        "sedflow metrics runs/{wildcards.case} results/{wildcards.case}"
+
+
+ruleorder: settling_metrics > cloud_metrics > packed_bed_metrics > les_check > case1_metrics > dune_metrics > suspended_metrics > metrics
+
+
 def dune_series():
     return config["dune_series"][config["scale"]]
 
