@@ -202,7 +202,10 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
         side_view_figure(f["x"][-1], f["v"][-1, :, 0], s["dp"], float(t[-1]), out_dir / "fig8_side_view.png")
     snapshots = sorted((run_dir / "output" / "vtk").glob("fluid_*.vtu"))
     if snapshots:
-        q_criterion_figure(snapshots[-1], out_dir / "fig9_q_criterion.png")
+        try:
+            q_criterion_figure(snapshots[-1], out_dir / "fig9_q_criterion.png")
+        except Exception as e:      # a figure must not cost the metrics (e.g. no OpenGL here)
+            print(f"dune-metrics: Fig. 9 not drawn ({type(e).__name__}: {e})")
     return m
 
 
