@@ -23,7 +23,7 @@ bash openfoam_cases/build_solver.sh "$PREFIX"
 if [ ! -x .venv/bin/python ] || [ pyproject.toml -nt .venv/.installed ]; then
   python3 -m venv .venv
   .venv/bin/pip install -q --upgrade pip
-  .venv/bin/pip install -q -e '.[test]'
+  .venv/bin/pip install -q -e '.[test,slurm]'    # slurm: the profile's executor (tests/test_slurm.py)
   touch .venv/.installed
 fi
 echo "sedflow setup complete"

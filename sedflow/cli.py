@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
 import sys
 from pathlib import Path
 
@@ -108,7 +110,22 @@ def _metrics(a):
     print(json.dumps(m, indent=2))
 
 
+def leave_slurm_step(env=os.environ) -> list[str]:
+    """Inside a SLURM job step (Snakemake's slurm executor runs each rule under srun) an
+    OpenMPI program started alone (LIGGGHTS, also in-process, and sedflowFoam on one
+    rank) takes the step for its own MPI job and aborts in MPI_Init ("Local abort before
+    MPI_INIT"). Without the step's variables it starts as a singleton; the job's own
+    (SLURM_JOB_*, the allocation) stay, so mpirun still uses the allocation."""
+    step = re.compile(r"^(SLURM_STEP\w*|SLURM_STEPID|SLURM_PROCID|SLURM_LOCALID|SLURM_NODEID|SLURM_TASK_PID|"
+                      r"SLURM_SRUN_COMM\w*|SLURM_LAUNCH_NODE_IPADDR|PMI\w*|PMIX\w*)$")
+    gone = [k for k in env if step.match(k)]
+    for k in gone:
+        del env[k]
+    return gone
+
+
 def main(argv=None) -> int:
+    leave_slurm_step()
     ap = argparse.ArgumentParser(prog="sedflow", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("prepare", help="render a run folder from a catalogue entry")

@@ -47,7 +47,7 @@ rule spinup:
     resources:
         tasks=ranks,
         cpus_per_task=1,
-        mpi="mpirun",
+        mpi=lambda wc: "mpirun" if ranks(wc) > 1 else "",   # the executor's MPI jobs need 2+ tasks
     log:
         "runs/{case}/spinup.log",
     shell:
@@ -68,7 +68,7 @@ rule couple:
     resources:
         tasks=ranks,
         cpus_per_task=1,
-        mpi="mpirun",
+        mpi=lambda wc: "mpirun" if ranks(wc) > 1 else "",   # the executor's MPI jobs need 2+ tasks
     log:
         "runs/{case}/couple.log",
     shell:

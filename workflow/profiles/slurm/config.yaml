@@ -5,8 +5,9 @@ jobs: 50
 latency-wait: 60
 config:
   - scale=paper
+# partition and account: SLURM's own SBATCH_PARTITION / SBATCH_ACCOUNT in the environment
+# (or the cluster's default), so this file is not edited per cluster
 default-resources:
-  slurm_partition: "compute"
   runtime: 1440
   mem_mb: 8000
   cpus_per_task: 2
