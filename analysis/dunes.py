@@ -202,10 +202,7 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
         side_view_figure(f["x"][-1], f["v"][-1, :, 0], s["dp"], float(t[-1]), out_dir / "fig8_side_view.png")
     snapshots = sorted((run_dir / "output" / "vtk").glob("fluid_*.vtu"))
     if snapshots:
-        try:
-            q_criterion_figure(snapshots[-1], out_dir / "fig9_q_criterion.png")
-        except Exception as e:      # a figure must not cost the metrics (e.g. no OpenGL here)
-            print(f"dune-metrics: Fig. 9 not drawn ({type(e).__name__}: {e})")
+        q_criterion_figure(snapshots[-1], out_dir / "fig9_q_criterion.png")
     return m
 
 
@@ -225,18 +222,28 @@ def side_view_figure(x: np.ndarray, vx: np.ndarray, dp: float, t: float, out_png
 
 def q_criterion_figure(vtu: Path, out_png: Path, level: float = 0.2) -> Path | None:
     """Fig. 9: iso-surface of the Q-criterion Q = (|Omega|^2 - |S|^2)/2 of a fluid VTK
-    snapshot at `level` times its 99th percentile, rendered off-screen with pyvista;
-    None (and no figure) where pyvista is not installed."""
-    try:
-        import pyvista as pv
-    except ImportError:
+    snapshot at `level` times its 99th percentile, rendered off-screen with pyvista. In a
+    process of its own: Debian's libliggghts links Debian's VTK, and pip's VTK loaded next
+    to it (a process that ran LIGGGHTS in-process) crashes. None if it could not draw."""
+    import subprocess
+    import sys
+    res = subprocess.run([sys.executable, "-c", "import sys; from sedflow.analysis.dunes import _render_q; "
+                          "_render_q(sys.argv[1], sys.argv[2], float(sys.argv[3]))", str(vtu), str(out_png),
+                          str(level)], capture_output=True, text=True)
+    if res.returncode != 0 or not Path(out_png).exists():
+        print(f"Fig. 9 not drawn: {res.stderr.strip().splitlines()[-1:] or res.returncode}")
         return None
-    mesh = pv.read(str(vtu)).cell_data_to_point_data()
+    return Path(out_png)
+
+
+def _render_q(vtu: str, out_png: str, level: float) -> None:
+    import pyvista as pv
+    mesh = pv.read(vtu).cell_data_to_point_data()
     q = mesh.compute_derivative(scalars="U", qcriterion=True, preference="point")
     qv = np.asarray(q["qcriterion"])
     positive = qv[qv > 0]
     if positive.size == 0:
-        return None
+        raise SystemExit("no positive Q anywhere")
     surf = q.contour([level * float(np.percentile(positive, 99))], scalars="qcriterion")
     p = pv.Plotter(off_screen=True, window_size=(1000, 500))
     p.add_mesh(mesh.outline(), color="k")
@@ -244,11 +251,9 @@ def q_criterion_figure(vtu: Path, out_png: Path, level: float = 0.2) -> Path | N
         p.add_mesh(surf, scalars=np.asarray(surf["U"])[:, 0] if "U" in surf.array_names else None,
                    cmap="coolwarm", scalar_bar_args={"title": "Ux (m/s)"})
     p.view_vector((1.0, 0.8, 1.5), viewup=(0, 1, 0))     # y is up
-    out_png = Path(out_png)
-    out_png.parent.mkdir(parents=True, exist_ok=True)
-    p.screenshot(str(out_png))
+    Path(out_png).parent.mkdir(parents=True, exist_ok=True)
+    p.screenshot(out_png)
     p.close()
-    return out_png
 
 
 def space_time_figure(h5_path: Path, out_png: Path) -> Path:
