@@ -157,27 +157,22 @@ def main(argv=None) -> int:
         p.add_argument("run_dir")
         p.add_argument("out")
         p.set_defaults(func=_metrics, kind=kind)
-    p = sub.add_parser("case1-metrics", help="Case 1 analyses: metrics.json and series.h5")
-    p.add_argument("run_dir")
-    p.add_argument("out_dir")
-    p.set_defaults(func=_case1)
-    p = sub.add_parser("dune-metrics", help="bed forms: h(x, t), height, wavelength, migration")
-    p.add_argument("run_dir")
-    p.add_argument("out_dir")
-    p.add_argument("--kind", choices=["small_dune", "vortex_dune"], default="small_dune",
-                   help="which Table 3 row to compare with")
-    p.add_argument("--reduced", action="store_true",
-                   help="a reduced (laptop) run: metrics reported, not held against Table 3")
-    p.set_defaults(func=_dunes)
-    p = sub.add_parser("metrics", help="the analysis of the case's regime (flat bed, dune, suspended)")
-    p.add_argument("run_dir")
-    p.add_argument("out_dir")
-    p.set_defaults(func=_analyse)
-    p = sub.add_parser("flow-metrics", help="turbulent flow over the bed: Case 3 (suspended) or the LES check")
-    p.add_argument("run_dir")
-    p.add_argument("out_dir")
-    p.add_argument("--kind", choices=["suspended", "les_check"], default="suspended")
-    p.set_defaults(func=_flow)
+    def analysis(name: str, what: str, func, kinds=None):
+        """A `sedflow <name> RUN_DIR OUT_DIR [--kind ...]` analysis command."""
+        p = sub.add_parser(name, help=what)
+        p.add_argument("run_dir")
+        p.add_argument("out_dir")
+        if kinds:
+            p.add_argument("--kind", choices=kinds, default=kinds[0])
+        p.set_defaults(func=func)
+        return p
+    analysis("case1-metrics", "Case 1 analyses: metrics.json and series.h5", _case1)
+    analysis("dune-metrics", "bed forms: h(x, t), height, wavelength, migration", _dunes,
+             ["small_dune", "vortex_dune"]).add_argument(
+        "--reduced", action="store_true", help="a reduced (laptop) run: metrics reported, not held against Table 3")
+    analysis("metrics", "the analysis of the case's regime (flat bed, dune, suspended)", _analyse)
+    analysis("flow-metrics", "turbulent flow over the bed: Case 3 (suspended) or the LES check", _flow,
+             ["suspended", "les_check"])
     p = sub.add_parser("report", help="figures and the self-contained HTML report")
     p.add_argument("results")
     p.add_argument("out")
