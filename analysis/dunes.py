@@ -175,7 +175,7 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     c = yaml.safe_load((run_dir / "case.yaml").read_text())
     with h5py.File(run_dir / "output" / "particles.h5") as f:
-        t, x, r = f["time"][:], f["x"][:], f["radius"][:]
+        t, x, r, vx_last = f["time"][:], f["x"][:], f["radius"][:], f["v"][-1, :, 0]
     a = analyse_dunes(x, t, r, c["domain"]["size"], c["particles"]["diameter"], t_start=t_start)
     s = a["scalars"]
     ly = c["domain"]["size"][1]
@@ -198,8 +198,7 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
         for k, v in s.items():
             f.attrs[k] = v
     (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
-    with h5py.File(run_dir / "output" / "particles.h5") as f:
-        side_view_figure(f["x"][-1], f["v"][-1, :, 0], s["dp"], float(t[-1]), out_dir / "fig8_side_view.png")
+    side_view_figure(x[-1], vx_last, s["dp"], float(t[-1]), out_dir / "fig8_side_view.png")
     snapshots = sorted((run_dir / "output" / "vtk").glob("fluid_*.vtu"))
     if snapshots:
         q_criterion_figure(snapshots[-1], out_dir / "fig9_q_criterion.png")

@@ -72,8 +72,7 @@ def fig13(profiles: dict[str, Path], out_dir: Path) -> Path:
     labels = [r"$\langle u'u'\rangle$", r"$\langle v'v'\rangle$", r"$\langle w'w'\rangle$", r"$-\langle u'v'\rangle$"]
     for name, path in profiles.items():
         with h5py.File(path) as f:
-            y, R, hb, ut = f["y"][:], f["R"][:], f.attrs["hb"], f.attrs["u_tau"]
-            dp = 5e-4 if "dp" not in f.attrs else f.attrs["dp"]
+            y, R, hb, ut, dp = f["y"][:], f["R"][:], f.attrs["hb"], f.attrs["u_tau"], f.attrs["dp"]
         for ax, col, sign in zip(axes, (0, 1, 2, 3), (1, 1, 1, -1)):
             ax.plot(sign * R[:, col] / ut ** 2, (y - hb) / dp, label=name)
     for ax, lab in zip(axes, labels):

@@ -12,8 +12,6 @@ grain-step (DEM steps x grains), each part's share of the loop (timing.json
 8): cost per grain-step within 20 % across the sizes, peak memory under 2 GB at 330,000.
 """
 import json
-import math
-import resource
 import subprocess
 import sys
 from pathlib import Path

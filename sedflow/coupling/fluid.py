@@ -101,6 +101,7 @@ class FluidSolver:
         self._to, self._from_fd = fifos["py2foam"], fifos["foam2py"]
         self._log = open(self.log_path, "w")
         self._log_tail = open(self.log_path, "rb")    # reads what the solver logged since
+        self._drive = float("nan")                     # no driving gradient logged yet
         cmd = [str(solver_path()), "-case", str(self.case_dir)]
         if self.ranks > 1:
             # the master rank alone talks to the coupler; cell arrays are gathered in the
@@ -186,7 +187,7 @@ class FluidSolver:
         i = text.rfind(b"pressure gradient = ")
         if i >= 0:
             self._drive = float(text[i + 20:].split(None, 1)[0])
-        return getattr(self, "_drive", float("nan"))
+        return self._drive
 
     def close(self, graceful: bool = True) -> None:
         if self.proc is None:
