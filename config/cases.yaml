@@ -205,7 +205,7 @@ cases:
   les_check:
     domain: {size: [0.04, 0.02, 0.02], cells: [32, 48, 24]}
     fluid: {nu: 1.0e-6, mean_velocity: 0.285, turbulence: LES, top: slip, initial: poiseuille,
-            perturbation: 0.1, spinup: 3.0, write_interval: 1.0}
+            perturbation: 0.1, spinup: 3.0, write_interval: 1.0, timestep: 5.0e-4}   # Courant ~0.15
     particles:
       count: 6400
       frozen_layers: 100
@@ -224,6 +224,16 @@ cases:
       placement: {kind: lattice, region: [0, 0.0044, 0, 0.0044, 0, 0.0044], spacing: 0.00055}
     coupling: {end_time: 0.05, drag: gidaspow, averaging: {weights: cell}}
     output: {particle_interval: 50}
+  # A suspension in a box periodic in x, y and z (no walls, no bed): the fluid carries the
+  # grains' submerged weight as a mean pressure gradient G (model A: eps_f G on the fluid,
+  # Vp G on the grains; model B: G on the fluid), so the mixture's net flux along gravity
+  # stays zero while the grains settle through the fluid, which streams up between them.
+  periodic_suspension:
+    extends: cloud
+    domain: {periodic: [true, true, true]}
+    particles: {placement: {kind: random, region: [0, 0.008, 0, 0.016, 0, 0.008]}}
+    coupling: {end_time: 0.1}
+    fluid: {write_interval: 0.05}
   # The same bed with the flow upward through it (CFDEMcoupling's Ergun test: flow along
   # gravity's axis), periodic in all three directions: the same Ergun gradient.
   packed_bed_upward:

@@ -349,16 +349,34 @@ BYTES_PER_GRAIN, BYTES_PER_CELL = 4e3, 4e3
 RANDOM_PACKING_MAX = 0.35     # random insertion (insert/pack) reaches about this
 
 
+def _check_periodic_gravity_axis(cfg: "CaseConfig") -> None:
+    """y periodic: either a fixed bed (every grain frozen) or a suspension (none frozen),
+    whose mixture weight the fluid then carries as a mean pressure gradient."""
+    pl, d, layers = cfg.particles.placement, cfg.particles.diameter, cfg.particles.frozen_layers
+    if pl.kind == "lattice" and pl.region[3] <= layers * d:
+        return                                                   # fixed bed
+    if layers > 0:
+        raise ValueError("particles.frozen_layers: with y periodic the grains are either all frozen "
+                         "(a fixed bed: lattice region below frozen_layers diameters) or none "
+                         "(a suspension, its weight balanced); set frozen_layers: 0 or freeze them all")
+    if pl.kind == "bed":
+        raise ValueError("particles.placement.kind: a bed settles onto the bottom wall and y periodic "
+                         "has none; use random or lattice (a suspension) or domain.periodic y false")
+    if cfg.gravity[0] or cfg.gravity[2]:
+        raise ValueError("gravity: a suspension in a y-periodic box needs gravity along y only")
+    if cfg.fluid.flow_direction[1]:
+        raise ValueError("fluid.flow_direction: a suspension in a y-periodic box takes flow across "
+                         "gravity only (no y component; the weight balance holds the y flux at zero)")
+
+
 def _check_fits(cfg: "CaseConfig") -> None:
     """Plausibility of the geometry, the time steps and the size, before any solver."""
     d, L, n = cfg.particles.diameter, cfg.domain.size, cfg.domain.cells
     pl, count = cfg.particles.placement, cfg.particles.count
     if not any(cfg.gravity):
         raise ValueError("gravity: must not be zero (the bed settles and Ga is defined by it)")
-    if cfg.domain.periodic[1] and not (pl.kind == "lattice" and pl.region[3] <= cfg.particles.frozen_layers * d):
-        raise ValueError("domain.periodic: y periodic needs a fixed bed (placement lattice, every grain "
-                         "frozen by particles.frozen_layers); moving grains would fall through it for "
-                         "ever, as the mixture's weight is not balanced (not supported yet)")
+    if cfg.domain.periodic[1]:
+        _check_periodic_gravity_axis(cfg)
     if d >= min(L):
         raise ValueError(f"particles.diameter: {d:g} m does not fit the domain {list(L)}; "
                          "use a smaller grain or a larger domain.size")

@@ -196,6 +196,33 @@ def test_upward_flow_through_a_fixed_bed_in_a_periodic_box(tmp_path):
     assert np.abs(U[:, [0, 2]]).max() < 1e-6 * np.abs(U[:, 1]).max() + 1e-12
 
 
+def test_periodic_suspension_carries_its_weight_with_zero_net_flux(tmp_path):
+    """60 grains in a box periodic in x, y and z: the grains settle, the fluid streams up
+    between them, and the mean pressure gradient of the weight balance holds the
+    mixture's momentum at its initial zero. Without the balance nothing would carry the
+    weight W: after 0.1 s the mixture's momentum would be W t, ~10x the grains' own."""
+    import foamlib
+    run = prepare(tmp_path, "periodic_suspension")
+    run_case(run)
+    cfg = load_case(run / "case.yaml")
+    with h5py.File(run / "output/particles.h5") as h5:
+        t, v, r = h5["time"][:], h5["v"][:], h5["radius"][:]
+    m = cfg.particles.density * 4 / 3 * np.pi * r ** 3
+    k = int(np.argmin(np.abs(t - 0.1)))
+    grains = m @ v[k]                                          # kg m/s, (3,)
+    assert grains[1] < -0.5 * m.sum() * 0.01                   # settling at over 1 cm/s
+    fields = foamlib.FoamCase(run / "fluid")[-1]
+    assert float(fields.name) == pytest.approx(t[k], abs=1e-5)     # DEM time: + the insertion step
+    U = np.asarray(fields["U"].internal_field)
+    eps_f = np.asarray(fields["voidfraction"].internal_field)
+    vol = np.prod(cfg.domain.size) / np.prod(cfg.domain.cells)
+    fluid = cfg.fluid.rho * vol * (eps_f[:, None] * U).sum(axis=0)
+    assert fluid[1] > 0                                        # the fluid streams up
+    weight_t = (cfg.particles.density - cfg.fluid.rho) * (4 / 3 * np.pi * r ** 3).sum() * 9.81 * t[k]
+    assert abs(grains[1] + fluid[1]) < 0.02 * abs(grains[1])  # zero net flux, to 2 %
+    assert weight_t > 5 * abs(grains[1])                       # what an unbalanced box would hold
+
+
 def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     over = dict(coupling={"end_time": 0.04}, output={"particle_interval": 1, "checkpoint_interval": 100})
     whole = prepare(tmp_path, "cloud", "whole", **over)

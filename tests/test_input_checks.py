@@ -41,7 +41,10 @@ BAD = [
     ("case1a", {"fluid.ranks": 3}, "fluid.ranks"),
     ("case1a", {"fluid.flow_direction": [0, 0, 0]}, "fluid.flow_direction"),
     ("case1a", {"fluid.flow_direction": [0, 1, 0]}, "initial"),      # a poiseuille profile is in x
-    ("case1a", {"domain.periodic": [True, True, True]}, "domain.periodic"),   # a bed needs a floor               # 16 cells in x: no equal slabs
+    ("case1a", {"domain.periodic": [True, True, True]}, "frozen_layers"),   # frozen bottom under moving grains
+    ("case1a", {"domain.periodic": [True, True, True], "particles.frozen_layers": 0}, "placement.kind"),  # a bed needs a floor
+    ("periodic_suspension", {"fluid.flow_direction": [0, 1, 0], "fluid.mean_velocity": 0.01}, "flow_direction"),
+    ("periodic_suspension", {"gravity": [1.0, -9.81, 0.0]}, "gravity"),
     ("case1a", {"fluid.perturbation": 0.1, "fluid.initial": "rest"}, "perturbation"),
     ("case1a", {"fluid.spinup": -1.0}, "fluid.spinup"),
     ("case1a", {"regime": "ripples"}, "regime"),
@@ -55,7 +58,7 @@ BAD = [
     ("settling", {"domain.cells": [8, 24]}, "domain.cells"),
     ("settling", {"domain.cells": [8, 0, 8]}, "domain"),
     ("settling", {"domain.cells": [8, 2.5, 8]}, "domain.cells"),
-    ("settling", {"domain.periodic": [True, True, True]}, "periodic"),
+    ("settling", {"domain.periodic": [True, True, True], "particles.frozen_layers": 1}, "frozen_layers"),
     ("settling", {"domain.grading_y": [[0.5, 0.5, 2.0], [0.2, 0.5, 1.0]]}, "grading_y"),
     ("settling", {"domain.grading_y": [[1.0, 1.0, 0.0]]}, "grading_y"),
     ("settling", {"domain.grading_y": [[1.0, 1.0]]}, "domain.grading_y"),

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sedflow.bed import FROZEN
 from sedflow.config import CaseConfig
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.checkpoint import STATE_KEYS
@@ -60,6 +61,9 @@ class Coupler:
         self._correction = np.zeros(3)
         self._grains_received = np.zeros(3)
         self._fluid_stepped = False
+        # y periodic (a suspension, config checks): no wall carries the mixture's weight
+        self.balance_weight = bool(cfg.domain.periodic[1])
+        self._external = 0.0        # fluid force density (N/m^3) outside the exchange books
 
     def _at_grains(self, field):
         """Fluid field at the grains of the last `to_mesh`, as the configured sampling sees it."""
@@ -134,10 +138,29 @@ class Coupler:
             Ksl = np.zeros_like(Ksl)
         else:
             Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
+        if self.balance_weight:
+            self._external, on_grains = self._weight_balance(p.type != FROZEN, vp, eps_s)
+            Fexp = Fexp + self._external
+            explicit = explicit + on_grains
         self._u_paired = at_p.U if explicit_drag else None
         self.eps_s = eps_s
         self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
         return CouplingFields(eps_s, Us, Ksl, Fexp)
+
+    def _weight_balance(self, moving: np.ndarray, vp: np.ndarray, eps_s: np.ndarray):
+        """The mean pressure gradient G (N/m^3, against gravity) that carries the submerged
+        weight of the moving grains where the box is periodic along gravity, acting as a
+        pressure gradient does in the chosen model: eps_f G on the fluid and Vp G on the
+        grains (A), G on the fluid alone (B). The mixture's momentum then stays constant
+        (zero net flux along gravity). Returns (fluid force density per cell, per grain)."""
+        vol = self.grid.volume
+        weight = (self.cfg.particles.density - self.props.rho) * vp[moving].sum() * np.asarray(self.cfg.gravity)
+        if self.cfg.coupling.model == "B":
+            G = -weight / vol.sum()
+            return np.broadcast_to(G, (vol.size, 3)), np.zeros((vp.size, 3))
+        eps_f = 1.0 - np.minimum(eps_s, self.cfg.coupling.eps_s_max)    # as the solver caps it
+        G = -weight / ((eps_f * vol).sum() + vp[moving].sum())
+        return eps_f[:, None] * G, np.where(moving[:, None], vp[:, None] * G, 0.0)
 
     def particle_forces(self, p, flow: FluidState) -> Forces:
         """Steps 4-5: drag toward the new fluid velocity (as configured: the adjoint of
@@ -164,7 +187,7 @@ class Coupler:
     def momentum_balance(self, fields, flow: FluidState) -> tuple[np.ndarray, np.ndarray]:
         """(fluid, grains): the coupling force (N) each received for the interval just
         run, from the grains' displacement and the fluid's source; they sum to zero."""
-        src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp
+        src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp - self._external
         received = (src * self.grid.volume[:, None]).sum(axis=0)
         fluid = self._fluid_paired + self._correction
         self._fluid_paired = received - self._correction
