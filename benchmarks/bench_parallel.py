@@ -1,6 +1,6 @@
 """Both solvers on MPI ranks: the Case-1a-sized benchmark (9,341 grains, 16 x 100 x 4
-cells, 20 DEM steps per exchange) with (DEM ranks, fluid ranks) = (1, 1) library and
-files, (2, 1), (1, 2) and (2, 2), one after the other in this process (the machine
+cells, 20 DEM steps per exchange) with (DEM ranks, fluid ranks) = (1, 1), (2, 1),
+(1, 2) and (2, 2), library and files, one after the other in this process (the machine
 drifts: compare within one run).
 
     python benchmarks/bench_parallel.py config/cases.yaml runs/bench_parallel results/bench_parallel
@@ -22,7 +22,8 @@ from sedflow.foam import run_utility
 CASE = "bench_overhead"
 # (label, transport, DEM ranks, fluid ranks)
 ARRANGEMENTS = [("1+1 library", "library", 1, 1), ("1+1 files", "files", 1, 1),
-                ("2+1 files", "files", 2, 1), ("1+2 library", "library", 1, 2),
+                ("2+1 library", "library", 2, 1), ("2+1 files", "files", 2, 1),
+                ("1+2 library", "library", 1, 2), ("2+2 library", "library", 2, 2),
                 ("2+2 files", "files", 2, 2)]
 
 

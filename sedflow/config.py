@@ -151,14 +151,9 @@ class Contact(_Strict):
 class DEM(_Strict):
     timestep: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description="DEM time step, s; auto: contact time / 50")
     transport: Literal["library", "files"] = "library"
-    ranks: int = Field(1, ge=1, description="MPI ranks of LIGGGHTS (files transport: its own mpirun)")
-
-    @model_validator(mode="after")
-    def _check(self):
-        if self.ranks > 1 and self.transport != "files":
-            raise ValueError("ranks: more than one rank needs transport: files (the library "
-                             "transport runs LIGGGHTS in the coupler's own, serial, process)")
-        return self
+    # files: LIGGGHTS under its own mpirun; library: the coupling process itself on N
+    # ranks (mpi4py), rank 0 running the loop
+    ranks: int = Field(1, ge=1, description="MPI ranks of LIGGGHTS")
 
 
 class Averaging(_Strict):

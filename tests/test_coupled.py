@@ -312,16 +312,18 @@ def test_an_incomplete_checkpoint_is_refused(tmp_path):
         ck.load()
 
 
-def test_liggghts_on_two_ranks_gives_the_same_grains(tmp_path):
+@pytest.mark.parametrize("transport", ["files", "library"])
+def test_liggghts_on_two_ranks_gives_the_same_grains(tmp_path, transport):
     # a lattice cloud (random insertion differs per decomposition) settling and
-    # colliding, files transport, LIGGGHTS on 1 and on 2 MPI ranks (the box split in x
-    # or z): the same trajectories to round-off over 200 exchanges
+    # colliding, LIGGGHTS on 1 and on 2 MPI ranks (the box split in x or z; files: its
+    # own mpirun, library: the coupling process on 2 ranks): the same trajectories to
+    # round-off over 200 exchanges
     from sedflow.config import Placement
     lattice = {"kind": "lattice", "region": [0, 0.008, 0.006, 0.014, 0, 0.008], "spacing": 0.0016}
     count = len(Placement(**lattice).lattice())
     out = {}
     for ranks in (1, 2):
-        run = prepare(tmp_path, "cloud", f"r{ranks}", dem={"transport": "files", "ranks": ranks},
+        run = prepare(tmp_path, "cloud", f"r{ranks}", dem={"transport": transport, "ranks": ranks},
                       particles={"count": count, "placement": lattice},
                       coupling={"end_time": 0.02}, output={"particle_interval": 10})
         run_case(run)

@@ -186,11 +186,17 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     failure.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "sedflow.coupling.driver", str(run_dir)]
     cmd += (["--transport", transport] if transport else []) + (["--fresh"] if fresh else [])
+    if (transport or cfg.dem.transport) == "library" and cfg.dem.ranks > 1:
+        # the coupling process itself on the DEM's ranks: rank 0 runs the loop (libliggghts
+        # on the communicator); the ranks die with mpirun, mpirun with this supervisor
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "none",
+               "-np", str(cfg.dem.ranks), *cmd, "--mpi"]
     # One BLAS thread: the loop alternates with the solvers, and an idle OpenBLAS worker
     # spinning beside it (measured 30-40 % of a core) slows the solvers of this run and
     # of the run next to it. A user's own setting wins.
     env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", **os.environ,
            failure_env: str(failure)}
+    env[OWN_MPI_VARS] = ",".join(k for k in env if k.startswith(MPI_PREFIXES))
     # the child holds the lock too: it outlives a killed parent until it is stopped
     # SIGTERM (Snakemake, SLURM, kill) ends the run through the cleanup below
     previous = signal.signal(signal.SIGTERM, _exit_on_sigterm)
@@ -238,7 +244,7 @@ def _supervise(child: subprocess.Popen, beat: Path, failure: Path, name: str) ->
                 return -9
 
 
-def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) -> dict:
+def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False, comm=None) -> dict:
     run_dir = Path(run_dir).resolve()
     cfg = load_case(run_dir / "case.yaml")
     transport = transport or cfg.dem.transport
@@ -261,9 +267,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
                         cfg.fluid.ranks)
     ckpt.on_prune = lambda t: fluid.remove_fields(t, cfg.fluid.write_interval)
     script = run_dir / "dem" / ("restart.in" if resume else "in.liggghts")
-    if cfg.dem.ranks > 1 and transport != "files":
-        raise DEMError(f"dem.ranks {cfg.dem.ranks} needs the files transport (got --transport {transport})")
-    extra = {"ranks": cfg.dem.ranks} if transport == "files" else {}
+    extra = {"ranks": cfg.dem.ranks} if transport == "files" else {"comm": comm}
     dem = make_transport(transport, script, run_dir / "dem", run_dir / "dem" / "log.liggghts",
                          cfg.coupling.timeout, N, **extra)
     rows = resume["meta"]["records"] if resume else None
@@ -339,14 +343,37 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False) ->
     return timing
 
 
+# What mpirun sets for its ranks; rank 0 drops it (but what the user set) before it starts
+# the fluid solver, which would otherwise take itself for a rank of the coupling job.
+MPI_PREFIXES = ("OMPI_", "PMIX_", "OPAL_", "PRTE_")
+OWN_MPI_VARS = "SEDFLOW_OWN_MPI_VARS"
+
+
+def _leave_mpi_job(env=os.environ) -> None:
+    own = set(env.get(OWN_MPI_VARS, "").split(","))
+    for k in [k for k in env if k.startswith(MPI_PREFIXES) and k not in own]:
+        del env[k]
+
+
 def _child(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("run_dir")
     ap.add_argument("--transport")
     ap.add_argument("--fresh", action="store_true")
+    ap.add_argument("--mpi", action="store_true", help="started by mpirun on the DEM's ranks")
     a = ap.parse_args(argv)
+    comm = None
+    if a.mpi:
+        from mpi4py import MPI
+        comm = MPI.COMM_WORLD
+        _die_with_parent()                          # with mpirun, whatever kills it
+        if comm.rank > 0:
+            from sedflow.coupling.dem.library import serve
+            serve(comm)
+            return 0
+        _leave_mpi_job()
     try:
-        _couple(Path(a.run_dir), a.transport, a.fresh)
+        _couple(Path(a.run_dir), a.transport, a.fresh, comm)
     except (SolverError, DEMError) as e:
         report(type(e).__name__, str(e))
         return 1

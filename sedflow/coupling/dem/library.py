@@ -11,8 +11,12 @@ supervises (sedflow.coupling.driver.run_case): the parent reports the ERROR line
 LIGGGHTS log. A LIGGGHTS call that does not return within `timeout` is ended the same
 way, by a watchdog thread that reports and exits (a call inside C cannot be interrupted).
 
-Serial only: extract_* give this rank's local atoms; with MPI each rank would
-see only its own particles.
+On N MPI ranks (`dem.ranks`, the coupling child started under mpirun): every rank opens
+LIGGGHTS on the communicator, rank 0 runs the coupling loop and each call of this class
+there is broadcast first, so all ranks make the same LIGGGHTS calls (`serve` is the
+loop of the other ranks). Each rank holds only its local atoms: state() gathers them on
+rank 0 and sorts by id, set_forces() broadcasts the forces and every rank takes its own
+by id.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import numpy as np
 
 from sedflow.coupling.failure import Watchdog
 
-from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, id_order, sorted_state
+from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
 
 _LIB = None
 c_dp = ctypes.POINTER(ctypes.c_double)
@@ -44,6 +48,8 @@ def _load() -> ctypes.CDLL:
         vp, cp = ctypes.c_void_p, ctypes.c_char_p
         lib.lammps_open_no_mpi.argtypes = [ctypes.c_int, ctypes.POINTER(cp), ctypes.POINTER(vp)]
         lib.lammps_open_no_mpi.restype = None
+        lib.lammps_open.argtypes = [ctypes.c_int, ctypes.POINTER(cp), vp, ctypes.POINTER(vp)]
+        lib.lammps_open.restype = None
         lib.lammps_close.argtypes = [vp]
         lib.lammps_file.argtypes = [vp, cp]
         lib.lammps_command.argtypes = [vp, cp]
@@ -62,12 +68,23 @@ class LibraryTransport(DEMTransport):
     name = "library"
 
     def __init__(self, input_script, workdir, log_path, timeout=600.0, steps_per_exchange=20,
-                 setup_each_advance=False):
+                 setup_each_advance=False, comm=None):
         super().__init__(input_script, workdir, log_path, timeout, steps_per_exchange, setup_each_advance)
         self._lib = _load()
         self._h = None
-        self._sorted_by = None   # (local ids, sorted ids, local index of each) of the last state()
+        self.comm = comm if comm is not None and comm.size > 1 else None   # mpi4py communicator
+        self._rows = None        # (ids given to set_forces, local ids, row of each local atom)
         self._watchdog = Watchdog(timeout)
+        if self.comm is not None and self.comm.rank == 0:     # `serve` builds its own from these
+            self.comm.bcast((input_script, workdir, log_path, timeout, steps_per_exchange,
+                             setup_each_advance), root=0)
+
+    def _collective(self, op: str, *args):
+        """Rank 0 tells the other ranks (waiting in `serve`) which call to make with it."""
+        if self.comm is not None:
+            self.comm.Ibarrier().Wait()                 # wakes the ranks waiting in _wait
+            self.comm.bcast((op, args), root=0)
+        return getattr(self, "_" + op)(*args)
 
     # LIGGGHTS resolves relative paths (and writes its outputs) against the
     # process cwd; the files transport runs in workdir, so do the same here.
@@ -97,12 +114,21 @@ class LibraryTransport(DEMTransport):
             self.compute_seconds += time.perf_counter() - t0
 
     def start(self) -> None:
+        self._collective("start")
+
+    def _start(self) -> None:
         # "-screen none" would crash insertion (Region::reset_random prints to a NULL screen)
         screen = self.log_path.with_name(self.log_path.name + ".screen")
         args = [b"liggghts", b"-log", str(self.log_path).encode(), b"-screen", str(screen).encode()]
         argv = (ctypes.c_char_p * len(args))(*args)
         h = ctypes.c_void_p()
-        self._call("lammps_open_no_mpi", self._lib.lammps_open_no_mpi, len(args), argv, ctypes.byref(h))
+        if self.comm is None:
+            self._call("lammps_open_no_mpi", self._lib.lammps_open_no_mpi, len(args), argv, ctypes.byref(h))
+        else:
+            from mpi4py import MPI
+            handle = (ctypes.c_int if MPI._sizeof(MPI.Comm) == ctypes.sizeof(ctypes.c_int)
+                      else ctypes.c_void_p).from_address(MPI._addressof(self.comm))
+            self._call("lammps_open", self._lib.lammps_open, len(args), argv, handle, ctypes.byref(h))
         self._h = h
         self._call(f"input script {self.input_script}", self._lib.lammps_file, self._h,
                    str(self.input_script).encode())
@@ -142,6 +168,10 @@ class LibraryTransport(DEMTransport):
             raise self.error("LIGGGHTS is not running (not started, closed, or failed before)")
 
     def state(self) -> ParticleState:
+        return self._collective("state")
+
+    def _state(self) -> ParticleState | None:
+        """All grains sorted by id (on rank 0; the other ranks send theirs and get None)."""
         self._require()
         n = self._nlocal()
         if n == 0:
@@ -154,55 +184,84 @@ class LibraryTransport(DEMTransport):
             r = self._atom("radius", n)
         step = ctypes.cast(self._lib.lammps_extract_global(self._h, b"ntimestep"), ctypes.POINTER(ctypes.c_int64))[0]
         dt = ctypes.cast(self._lib.lammps_extract_global(self._h, b"dt"), c_dp)[0]
-        order = id_order(ids)
-        st = self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt, order))  # copies
-        # the local index of each sorted grain, for set_forces
-        self._sorted_by = (ids, st.ids, np.arange(n) if isinstance(order, slice) else order)
-        return st
+        if self.comm is not None:
+            parts = self.comm.gather((ids, typ, x, v, om, r), root=0)   # copies
+            if self.comm.rank:
+                return None
+            ids, typ, x, v, om, r = (np.concatenate(a) for a in zip(*parts))
+        return self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt))  # copies
 
     def set_forces(self, ids, forces, drag=None) -> None:
         ids, forces, drag = self.check_forces(ids, forces, drag)
+        if len(ids) > 1 and not (ids[1:] > ids[:-1]).all():    # _set_forces looks ids up sorted
+            o = np.argsort(ids, kind="stable")
+            ids, forces, drag = ids[o], forces[o], drag[o]
+        self._collective("set_forces", ids, forces, drag)
+
+    def _set_forces(self, ids, forces, drag) -> None:
+        """Each rank takes the rows of its own atoms from the (id-sorted) arrays given."""
         self._require()
         n = self._nlocal()
+        local = self._local_ids(n) if n else np.empty(0, np.int64)
+        # Local order changes on reneighbouring: map by atom id. Between state() and here
+        # LIGGGHTS has not run, so the map of the last exchange usually still holds.
+        rows = self._rows
+        stale = not (rows is not None and np.array_equal(rows[1], local) and np.array_equal(rows[0], ids))
+        if self.comm is not None:
+            stale = self.comm.allreduce(stale)           # the check below is collective
+        if stale:
+            pos = np.minimum(np.searchsorted(ids, local), max(len(ids) - 1, 0))
+            found = ids[pos] == local if len(ids) else np.zeros(n, bool)
+            known = int(found.sum()) if self.comm is None else self.comm.allreduce(int(found.sum()))
+            if known != len(ids):
+                raise ValueError(f"set_forces: {len(ids) - known} of the {len(ids)} ids are not "
+                                 f"atoms of LIGGGHTS (e.g. {np.setdiff1d(ids, local)[:10].tolist()})")
+            rows = self._rows = (ids.copy(), local.copy(), np.where(found, pos, -1))
         if n == 0:
-            if len(ids):
-                raise ValueError("forces given but there are no particles")
             return
-        # Local order changes on reneighbouring: map by atom id every time. Between state()
-        # and here LIGGGHTS has not run, so the order state() sorted by is usually still
-        # the local order and the sort is skipped.
-        local = self._local_ids(n)
-        last = self._sorted_by
-        if last is not None and np.array_equal(last[0], local) and np.array_equal(last[1], ids):
-            idx = last[2]
-        else:
-            order = np.argsort(local)
-            pos = np.searchsorted(local, ids, sorter=order)
-            pos = np.minimum(pos, n - 1)
-            idx = order[pos]
-        if not np.array_equal(local[idx], ids):
-            raise ValueError("set_forces: unknown atom ids " + str(ids[local[idx] != ids][:10].tolist()))
+        row = rows[2]
+        own = row >= 0           # unlisted particles get zero, like the files transport
         p = self._lib.lammps_extract_fix(self._h, b"sedflow_f", 1, 2, 0, 0)  # per-atom array
-        if not p:
-            raise self.error("lammps_extract_fix('sedflow_f') returned NULL")
-        f = self._as_array(p, n, 3)
-        f[:] = 0.0  # unlisted particles get zero, like the files transport
-        f[idx] = forces
         pk = self._lib.lammps_extract_fix(self._h, b"sedflow_k", 1, 1, 0, 0)  # per-atom vector
-        if not pk:
-            raise self.error("lammps_extract_fix('sedflow_k') returned NULL")
-        k = self._as_array(pk, n, 0)
+        if not (p and pk):
+            raise self.error("lammps_extract_fix('sedflow_f' / 'sedflow_k') returned NULL")
+        f, k = self._as_array(p, n, 3), self._as_array(pk, n, 0)
+        f[:] = 0.0
         k[:] = 0.0
-        k[idx] = drag
+        f[own] = forces[row[own]]
+        k[own] = drag[row[own]]
 
     def advance(self, nsteps: int) -> None:
-        self._cmd(self.advance_command(nsteps))
+        self.command(self.advance_command(nsteps))
 
     def command(self, cmd: str) -> None:
-        self._cmd(cmd)
+        self._collective("cmd", cmd)
 
     def close(self) -> None:
         self._watchdog.stop()
         if self._h is not None:
-            h, self._h = self._h, None
-            self._call("lammps_close", self._lib.lammps_close, h)
+            self._collective("close")
+
+    def _close(self) -> None:
+        h, self._h = self._h, None
+        self._call("lammps_close", self._lib.lammps_close, h)
+
+
+def _wait(comm) -> None:
+    """Until rank 0 makes its next call, without holding a core through the fluid's turn
+    (MPI's blocking calls poll at 100 %): test a barrier, sleeping 10 us to 1 ms between."""
+    req, pause = comm.Ibarrier(), 0.0
+    while not req.Test():
+        time.sleep(pause)
+        pause = min(2 * pause + 1e-5, 1e-3)
+
+
+def serve(comm) -> None:
+    """The loop of MPI ranks 1..N-1: make each LIGGGHTS call rank 0 makes, until closed."""
+    t = LibraryTransport(*comm.bcast(None, root=0), comm=comm)
+    while True:
+        _wait(comm)
+        op, a = comm.bcast(None, root=0)
+        getattr(t, "_" + op)(*a)
+        if op == "close":
+            return
