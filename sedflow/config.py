@@ -169,6 +169,9 @@ class Averaging(_Strict):
             raise ValueError("bandwidth: each entry must be >= 0 (0 turns smoothing off on that axis)")
         return self
     steps: int = Field(3, ge=1, description="implicit pseudo-time steps of the diffusion")
+    # true: the vertical smoothing stays inside the cell layers the grains touch, so no
+    # deposited drag (or solid volume) reaches the clear fluid above a bed
+    confine: bool = Field(False, description="keep the y smoothing within the layers the grains touch")
     # the fluid velocity a grain is driven toward: the adjoint of the deposit (exact
     # momentum pairing), or its own cell's value (SediFoam's UfSmooth 0) or trilinear
     # between cell centres, unsmoothed; with these two the difference from the adjoint
@@ -198,11 +201,14 @@ SCHEMES = {
     # exchange. Model A with an implicit fluid drag grows an odd-even oscillation in a
     # dense bed (smoke bed: grains lost after 80 exchanges at 20 steps, 460 at 10; stable
     # at 5); with the explicit drag it ran 580 exchanges at 20 steps without growth.
-    "sedifoam": {"model": "A", "forces": ["pressure_gradient", "buoyancy", "lift"],
-                 "fluid_drag": "explicit",
-                 "averaging": {"weights": "trilinear", "smoothing": "diffusion",
-                               "bandwidth": [2.0, 1.4142135623730951, 2.0], "steps": 3,
-                               "sample": "cell"}},
+    "sedifoam": (_SEDIFOAM := {"model": "A", "forces": ["pressure_gradient", "buoyancy", "lift"],
+                               "fluid_drag": "explicit",
+                               "averaging": {"weights": "trilinear", "smoothing": "diffusion",
+                                             "bandwidth": [2.0, 1.4142135623730951, 2.0], "steps": 3,
+                                             "sample": "cell"}}),
+    # sedifoam with its vertical smoothing kept inside the layers the grains touch: the
+    # same scheme in the bed, no drag in the clear fluid above it
+    "sedifoam_confined": {**_SEDIFOAM, "averaging": {**_SEDIFOAM["averaging"], "confine": True}},
 }
 
 

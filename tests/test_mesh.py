@@ -128,3 +128,26 @@ def test_sphere_deposit_gives_the_exact_solid_fraction_profile():
     layer_avg = [(eps * grid.volume)[grid.cell_id[:, j, :].ravel()].sum() / grid.volume[grid.cell_id[:, j, :].ravel()].sum()
                  for j in range(4)]
     np.testing.assert_allclose(layer_avg, solid_fraction_profile(x[:, 1], r, grid.edges[1], 4.0, 2.0), rtol=1e-12)
+
+
+def test_confined_smoothing_stays_in_the_layers_the_grains_touch():
+    # one column of 20 layers (0.05 high); grains in layers 0-4 (two in 0) and one alone in 10
+    ny = 20
+    c = (np.arange(ny) + 0.5) / ny
+    centres = np.stack([np.full(ny, 0.5), c, np.full(ny, 0.5)], axis=1)
+    grid = Grid.from_cells(centres, np.full(ny, 1.0 / ny), (0, 0, 0), (1, 1, 1), (True, False, True))
+    x = np.array([[0.5, y, 0.5] for y in (0.01, 0.02, 0.07, 0.12, 0.18, 0.24, 0.52)])
+    q = np.column_stack([np.ones(7), np.arange(7.0)])
+    free = Averaging(grid, "cell", (0.0, 0.2, 0.0), steps=3)
+    held = Averaging(grid, "cell", (0.0, 0.2, 0.0), steps=3, confine=True)
+    spread = free.deposit(free.weights(x), q)[:, 0]
+    W = held.weights(x)
+    kept = held.deposit(W, q)
+    assert spread[5] > 1e-3                                 # unconfined: into clear layers
+    assert (kept[5:10] == 0).all() and (kept[11:] == 0).all()
+    assert kept[10, 0] == pytest.approx(1.0 / 0.05, rel=1e-13)    # alone: its own layer, by hand
+    np.testing.assert_allclose(kept.sum(0) * 0.05, q.sum(0), rtol=1e-13)   # conserved
+    assert kept[0, 0] < 40.0 and kept[1, 0] > 20.0          # smoothed inside the bed (raw 40, 20)
+    # deposit and sampling stay an adjoint pair
+    U = np.random.default_rng(3).normal(size=(ny, 1))
+    np.testing.assert_allclose((kept[:, 1:2] * U * 0.05).sum(), (q[:, 1:2] * held.sample(W, U)).sum(), rtol=1e-12)

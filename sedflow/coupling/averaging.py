@@ -59,12 +59,25 @@ def _axis_weights(grid: Grid, x: np.ndarray, ax: int):
 
 
 class Averaging:
-    def __init__(self, grid: Grid, kind: str = "cell", bandwidth=None, steps: int = 3):
+    """`confine`: the vertical smoothing stays within the cell layers the grains of this
+    exchange touch (no diffusion across a face next to a layer no grain reaches), so
+    nothing deposited reaches clear fluid above (or below) the grains; x and z as before."""
+
+    def __init__(self, grid: Grid, kind: str = "cell", bandwidth=None, steps: int = 3,
+                 confine: bool = False):
         self.grid, self.kind = grid, kind
         self.smooth = None
+        self._confined = None
         if bandwidth is not None:
             ops = [AxisDiffusion(grid.edges[a], grid.periodic[a], bandwidth[a] ** 2 / 4, steps).op
                    if bandwidth[a] > 0 else np.eye(grid.edges[a].size - 1) for a in range(3)]
+            if confine and bandwidth[1] > 0:
+                self._confined = (lambda occupied: AxisDiffusion(
+                    grid.edges[1], grid.periodic[1], bandwidth[1] ** 2 / 4, steps, occupied).op)
+                self._ops_by_mask: dict[bytes, np.ndarray] = {}
+                self._layer = np.empty(grid.ncells, dtype=np.int64)
+                for j in range(grid.cell_id.shape[1]):
+                    self._layer[grid.cell_id[:, j, :].ravel()] = j
             # The per-axis operators act on different axes, so they commute, and each is
             # self-adjoint in the cell-width inner product: deposit and sampling apply the
             # same S. x and z go as one Kronecker product over each (x, z) plane of
@@ -96,8 +109,24 @@ class Averaging:
                                          np.ascontiguousarray(wy), zl, zh, tz)
         # CSR straight from the (n, m) layout; a repeated column (at a wall) just adds up.
         m = cols.shape[1]
-        return sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * m + 1, m)),
-                             shape=(n, g.ncells))
+        W = sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * m + 1, m)),
+                          shape=(n, g.ncells))
+        if self._confined is not None:
+            self._confine_to(W)
+        return W
+
+    def _confine_to(self, W: sp.csr_matrix) -> None:
+        """The vertical smoothing of the layers these weights touch (deposit and sampling
+        of this exchange both use it, so they stay an adjoint pair)."""
+        occupied = np.zeros(self.grid.cell_id.shape[1], dtype=bool)
+        occupied[self._layer[W.indices[W.data != 0]]] = True
+        key = occupied.tobytes()
+        op = self._ops_by_mask.get(key)
+        if op is None:
+            if len(self._ops_by_mask) > 256:     # a bed whose top layers keep changing
+                self._ops_by_mask.clear()
+            op = self._ops_by_mask[key] = self._confined(occupied)
+        self._Sy = op
 
     # --- the adjoint pair ---------------------------------------------------------------
     def _apply(self, field: np.ndarray) -> np.ndarray:
@@ -127,7 +156,8 @@ class AxisDiffusion:
     hundred cells) and a matrix product beats `steps` banded solves (measured 2.5 ms
     against 10 ms for 100 cells x 2000 lines)."""
 
-    def __init__(self, edges: np.ndarray, periodic: bool, tau: float, steps: int):
+    def __init__(self, edges: np.ndarray, periodic: bool, tau: float, steps: int,
+                 occupied: np.ndarray | None = None):
         h = np.diff(edges)
         c = 0.5 * (edges[1:] + edges[:-1])
         n = c.size
@@ -135,6 +165,8 @@ class AxisDiffusion:
         pairs = [(i, i + 1, c[i + 1] - c[i]) for i in range(n - 1)]
         if periodic and n > 1:
             pairs.append((n - 1, 0, (edges[-1] - c[-1]) + (c[0] - edges[0])))
+        if occupied is not None:     # no flux through a face with an unoccupied cell beside it
+            pairs = [(i, j, dist) for i, j, dist in pairs if occupied[i] and occupied[j]]
         for i, j, dist in pairs:
             L[i, j] += 1 / dist
             L[j, i] += 1 / dist

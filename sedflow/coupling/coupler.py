@@ -48,7 +48,7 @@ class Coupler:
         av = cfg.coupling.averaging
         bandwidth = ([b * cfg.particles.diameter for b in av.bandwidth]
                      if av.smoothing == "diffusion" else None)
-        self.avg = Averaging(grid, av.weights, bandwidth, av.steps)
+        self.avg = Averaging(grid, av.weights, bandwidth, av.steps, av.confine)
         # fluid velocity at the grains: the adjoint of the deposit, or an unsmoothed sample
         self.sampler = None if av.sample == "adjoint" else Averaging(grid, av.sample)
         self.box = np.array(cfg.domain.size)
