@@ -223,3 +223,13 @@ def test_last_words_of_an_openfoam_log(tmp_path):
     log.write_text("Time = 0.5\n--> FOAM FATAL ERROR: \n\n    Unknown coupling command 'x'\n")
     assert last_words(log) == "fatal error at Time = 0.5: Unknown coupling command 'x'"
     assert last_words(tmp_path / "none") == ""
+
+
+def test_rank_0_drops_mpiruns_variables_but_the_users():
+    # rank 0 of a library run on N ranks starts the fluid solver, which must not take
+    # itself for a rank of the coupling job; what the user set (listed by run_case) stays
+    from sedflow.coupling.driver import OWN_MPI_VARS, _leave_mpi_job
+    env = {"OMPI_MCA_btl": "self,vader", "OMPI_COMM_WORLD_SIZE": "2", "PMIX_RANK": "0",
+           "PATH": "/usr/bin", OWN_MPI_VARS: "OMPI_MCA_btl"}
+    _leave_mpi_job(env)
+    assert env == {"OMPI_MCA_btl": "self,vader", "PATH": "/usr/bin", OWN_MPI_VARS: "OMPI_MCA_btl"}
