@@ -74,12 +74,17 @@ def test_progress_line_and_cli(tmp_path):
 
 
 def _run_and_sabotage(run, action, after=1.0):
-    """Run the case while `action(pid)` hits sedflowFoam `after` seconds in."""
+    """Run the case while `action(pid)` hits sedflowFoam `after` seconds after it started
+    (waiting for it first: on a loaded machine start-up can take longer than `after`)."""
     def saboteur():
+        for _ in range(1200):
+            pids = subprocess.run(["pgrep", "-f", f"sedflowFoam -case {run}/fluid"],
+                                  capture_output=True, text=True).stdout.split()
+            if pids:
+                break
+            time.sleep(0.05)
         time.sleep(after)
-        pid = int(subprocess.run(["pgrep", "-f", f"sedflowFoam -case {run}/fluid"],
-                                 capture_output=True, text=True).stdout.split()[0])
-        action(pid)
+        action(int(pids[0]))
     th = threading.Thread(target=saboteur)
     th.start()
     try:

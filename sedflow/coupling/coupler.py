@@ -61,8 +61,9 @@ class Coupler:
         self._correction = np.zeros(3)
         self._grains_received = np.zeros(3)
         self._fluid_stepped = False
-        # y periodic (a suspension, config checks): no wall carries the mixture's weight
-        self.balance_weight = bool(cfg.domain.periodic[1])
+        # y periodic with no frozen grains (a suspension; the config allows only that or a
+        # fixed bed): no wall carries the mixture's weight
+        self.balance_weight = bool(cfg.domain.periodic[1]) and cfg.particles.frozen_layers == 0
         self._external = 0.0        # fluid force density (N/m^3) outside the exchange books
 
     def _at_grains(self, field):

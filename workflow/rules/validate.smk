@@ -130,7 +130,9 @@ rule regime_map:
 def report_inputs(wc):
     cases = config["reports"][wc.name] + (extra_cases() if wc.name == "report" else [])
     extra = ["results/regime_map/regime.json"] if wc.name == "report" else []
-    return [f"results/{c}/metrics.json" for c in cases] + [f"runs/{c}/output/timing.json" for c in cases] + extra
+    # the run's record: the coupled run's timing, or the spin-up's for the LES check (no coupled run)
+    runs = [f"runs/{c}/output/{'spinup' if c == 'les_check' else 'timing'}.json" for c in cases]
+    return [f"results/{c}/metrics.json" for c in cases] + runs + extra
 
 
 rule report:
