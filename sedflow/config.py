@@ -193,7 +193,7 @@ SCHEMES = {
     # (implicit Ksl smoothed too: 18 % of the drag in clear fluid; the previous default)
     "sun_xiao_2016": {"model": "B", "forces": ["buoyancy"], "fluid_drag": "implicit",
                       "averaging": {"weights": "trilinear", "smoothing": "diffusion",
-                                    "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint"}},
+                                    "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint", "confine": False}},
     # the Case 1 default. The authors' BL24 input (xiaoh/sediFoam): smoothed eps_s, Us and drag with
     # sigma = 1.41, 1.0, 1.41 dp, the fluid velocity of the grain's own cell
     # (UfSmooth 0), the fluid's drag all explicit, model A with the pressure-gradient
@@ -205,7 +205,7 @@ SCHEMES = {
                                "fluid_drag": "explicit",
                                "averaging": {"weights": "trilinear", "smoothing": "diffusion",
                                              "bandwidth": [2.0, 1.4142135623730951, 2.0], "steps": 3,
-                                             "sample": "cell"}}),
+                                             "sample": "cell", "confine": False}}),
     # sedifoam with its vertical smoothing kept inside the layers the grains touch: the
     # same scheme in the bed, no drag in the clear fluid above it
     "sedifoam_confined": {**_SEDIFOAM, "averaging": {**_SEDIFOAM["averaging"], "confine": True}},
