@@ -79,12 +79,18 @@ def test_a_named_scheme_sets_its_keys():
         parse_case(data, "case1b")
 
 
-def test_case1_defaults_are_the_sedifoam_scheme():
+def test_case1_defaults_are_the_sedifoam_confined_scheme():
     plain = parse_case(copy.deepcopy(CAT["case1b"]), "case1b").coupling
     data = copy.deepcopy(CAT["case1b"])
-    data["coupling"]["scheme"] = "sedifoam"
+    data["coupling"]["scheme"] = "sedifoam_confined"
     named = parse_case(data, "case1b").coupling
-    assert plain.model_copy(update={"scheme": "sedifoam"}) == named
+    assert plain.model_copy(update={"scheme": "sedifoam_confined"}) == named
+    # the same as the authors' scheme but for the confinement
+    data["coupling"]["scheme"] = "sedifoam"
+    sedifoam = parse_case(data, "case1b").coupling
+    assert not sedifoam.averaging.confine and plain.averaging.confine
+    assert (plain.model_copy(update={"scheme": "sedifoam", "averaging": sedifoam.averaging})
+            == sedifoam)
 
 
 def test_a_sweep_entry_expands_into_one_case_per_value(tmp_path):
