@@ -10,12 +10,12 @@ dune_series:
 suspended_series:
   laptop: [case3_laptop]
   paper: [case3]
-# the runs beyond Case 1 that validate_all (the report and the regime map) includes. The
-# laptop dune and Case 3 runs join once each has been measured on this machine within its
-# 45-minute budget (docs/validation/README.md); until then they are their own targets.
+# the runs beyond Case 1 that validate_all (the report and the regime map) includes:
+# the dune cases, Case 3 and the clear-water LES check of the scale (laptop: reduced;
+# their measured wall times are in docs/validation/README.md)
 validate_all_extra:
-  laptop: []
-  paper: [case2a, case2b, case3]
+  laptop: [case2a_laptop, case2b_laptop, case3_laptop, les_check]
+  paper: [case2a, case2b, case3, les_check]
 # reports: results/<name>.html from the results of these cases
 reports:
   report: [settling, cloud, packed_bed, case1a, case1b, case1c, case1d, case1e, case1f, case1g]
