@@ -190,7 +190,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
         # the coupling process itself on the DEM's ranks: rank 0 runs the loop (libliggghts
         # on the communicator); the ranks die with mpirun, mpirun with this supervisor
         cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "none",
-               "-np", str(cfg.dem.ranks), *cmd, "--mpi"]
+               "--mca", "mpi_yield_when_idle", "1", "-np", str(cfg.dem.ranks), *cmd, "--mpi"]
     # One BLAS thread: the loop alternates with the solvers, and an idle OpenBLAS worker
     # spinning beside it (measured 30-40 % of a core) slows the solvers of this run and
     # of the run next to it. A user's own setting wins.

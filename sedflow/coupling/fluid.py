@@ -106,8 +106,10 @@ class FluidSolver:
         if self.ranks > 1:
             # the master rank alone talks to the coupler; cell arrays are gathered in the
             # undecomposed order (cellProcAddressing), so nothing else changes here
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(self.ranks),
-                   *cmd, "-parallel"]
+            # the ranks yield while they wait: between exchanges they would otherwise poll at
+            # 100 % on the cores the DEM is running on
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--mca", "mpi_yield_when_idle", "1",
+                   "-np", str(self.ranks), *cmd, "-parallel"]
         self.proc = subprocess.Popen(cmd,
                                      stdin=subprocess.DEVNULL, stdout=self._log,
                                      stderr=subprocess.STDOUT, env=foam_env())

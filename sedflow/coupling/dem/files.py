@@ -96,7 +96,8 @@ class FilesTransport(DEMTransport):
         if self.ranks > 1:
             # mpirun hands stdin to rank 0, which reads the input (and the atomfile FIFOs)
             # and broadcasts it; dumps are gathered into one file (a chunk per rank)
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(self.ranks), *cmd]
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--mca", "mpi_yield_when_idle", "1",
+                   "-np", str(self.ranks), *cmd]     # waiting ranks yield the cores (fluid.py)
         self._proc = subprocess.Popen(
             cmd,
             stdin=subprocess.PIPE,
