@@ -41,6 +41,7 @@ from sedflow.coupling.coupler import Coupler
 from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
 from sedflow.foam import run_utility
+from sedflow.mpi import mpirun
 
 
 class Progress:
@@ -189,8 +190,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     if (transport or cfg.dem.transport) == "library" and cfg.dem.ranks > 1:
         # the coupling process itself on the DEM's ranks: rank 0 runs the loop (libliggghts
         # on the communicator); the ranks die with mpirun, mpirun with this supervisor
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "none",
-               "--mca", "mpi_yield_when_idle", "1", "-np", str(cfg.dem.ranks), *cmd, "--mpi"]
+        cmd = [*mpirun(cfg.dem.ranks, "--bind-to", "none"), *cmd, "--mpi"]
     # One BLAS thread: the loop alternates with the solvers, and an idle OpenBLAS worker
     # spinning beside it (measured 30-40 % of a core) slows the solvers of this run and
     # of the run next to it. A user's own setting wins.

@@ -14,6 +14,7 @@ import numpy as np
 from sedflow.coupling.exchange import LineChannel, SolverError, read_arrays, write_arrays
 from sedflow.coupling.mesh import CouplingFields
 from sedflow.foam import foam_env, solver_path
+from sedflow.mpi import mpirun
 
 
 @dataclass
@@ -106,10 +107,7 @@ class FluidSolver:
         if self.ranks > 1:
             # the master rank alone talks to the coupler; cell arrays are gathered in the
             # undecomposed order (cellProcAddressing), so nothing else changes here
-            # the ranks yield while they wait: between exchanges they would otherwise poll at
-            # 100 % on the cores the DEM is running on
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--mca", "mpi_yield_when_idle", "1",
-                   "-np", str(self.ranks), *cmd, "-parallel"]
+            cmd = [*mpirun(self.ranks), *cmd, "-parallel"]
         self.proc = subprocess.Popen(cmd,
                                      stdin=subprocess.DEVNULL, stdout=self._log,
                                      stderr=subprocess.STDOUT, env=foam_env())

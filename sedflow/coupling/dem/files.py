@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sedflow.mpi import mpirun
+
 from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
 from .dump import read_binary_dump
 
@@ -96,8 +98,7 @@ class FilesTransport(DEMTransport):
         if self.ranks > 1:
             # mpirun hands stdin to rank 0, which reads the input (and the atomfile FIFOs)
             # and broadcasts it; dumps are gathered into one file (a chunk per rank)
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--mca", "mpi_yield_when_idle", "1",
-                   "-np", str(self.ranks), *cmd]     # waiting ranks yield the cores (fluid.py)
+            cmd = [*mpirun(self.ranks), *cmd]
         self._proc = subprocess.Popen(
             cmd,
             stdin=subprocess.PIPE,
