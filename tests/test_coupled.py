@@ -257,8 +257,8 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
         assert (np.diff(b["exchange"][:]) == 1).all() and b["exchange"][-1] == a["exchange"][-1]
         assert b["momentum/fluid"].shape == a["momentum/fluid"].shape
         np.testing.assert_allclose(b["x"][:201], a["x"][:201], rtol=0, atol=1e-15)  # before the kill
-        # after it: the same run to within what OpenFOAM's restart changes (first-order first step)
-        np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=2e-3 * 5e-4)
+        # after it: the uninterrupted run's steps (to LIGGGHTS' neighbour-list round-off)
+        np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("sample, fluid_drag", [("cell", "implicit"), ("trilinear", "implicit"),
@@ -364,15 +364,22 @@ def test_openfoam_on_two_ranks_matches_serial(tmp_path):
     np.testing.assert_allclose(f2, f1, rtol=0, atol=1e-9 * np.abs(f1).max())
 
 
-def test_parallel_fluid_resumes_from_its_checkpoint(tmp_path):
-    run = prepare(tmp_path, "cloud", fluid={"ranks": 2}, coupling={"end_time": 0.02},
-                  output={"particle_interval": 10, "checkpoint_interval": 100})
+def test_parallel_run_resumes_from_its_checkpoint(tmp_path):
+    # both solvers on 2 ranks (library transport): the resumed run against the
+    # uninterrupted one (the force arrays gathered and put back by id on each rank)
+    over = dict(fluid={"ranks": 2}, dem={"ranks": 2}, output={"particle_interval": 10, "checkpoint_interval": 100})
+    whole = prepare(tmp_path, "cloud", "whole", coupling={"end_time": 0.03}, **over)
+    run_case(whole)
+    run = prepare(tmp_path, "cloud", "resumed", coupling={"end_time": 0.02}, **over)
     run_case(run)
     case = run / "case.yaml"
     case.write_text(case.read_text().replace("end_time: 0.02", "end_time: 0.03"))
     timing = run_case(run)                      # longer: resumes at exchange 100, on 2 ranks
     assert timing["resumed_at"] == 100 and timing["exchanges"] == 200
     assert "nProcs : 2" in (run / "fluid" / "log.sedflowFoam").read_text()
+    assert "on 2 procs" in (run / "dem" / "log.liggghts").read_text()
+    with h5py.File(whole / "output/particles.h5") as a, h5py.File(run / "output/particles.h5") as b:
+        np.testing.assert_allclose(b["x"][:], a["x"][:], rtol=0, atol=1e-12)
 
 
 def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
@@ -409,11 +416,13 @@ def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
 def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
     """A run resumed from its checkpoint at exchange 200 (of 400) against the uninterrupted
     run, beside the uninterrupted run with one grain moved by 1e-12 m at the start, with a
-    driving gradient (meanVelocityForce, restored from the checkpoint). Measured: nudged
-    1.0e-12 m, resumed 2.9e-9 m after 200 exchanges (4.0e-7 m before sedflowFoam read
-    eps_f's history and phi back on a restart). Not yet round-off: after the first resumed
-    interval the grains differ by 3e-10 m/s (LIGGGHTS' restart) and OpenFOAM's first step
-    gives a driving gradient 3e-6 (relative) off (issue 11). Held to 1e-8 m = 2e-5 dp."""
+    driving gradient (meanVelocityForce, restored from the checkpoint). The resumed run
+    takes the uninterrupted run's steps: LIGGGHTS' force and torque arrays (which the next
+    advance's first half-kick uses, and a restart file lacks) come from the checkpoint, and
+    sedflowFoam reads phiU with its old time, U_0_0 and a second old time of eps_f (the
+    backward scheme's history). Measured: bitwise equal for 90 exchanges after the
+    resume, then round-off (LIGGGHTS' neighbour lists, rebuilt at the restart): 7.8e-18 m
+    after 200 exchanges, against 1.0e-12 m for the nudge (2.9e-9 m before this)."""
     over = dict(fluid={"mean_velocity": 0.02}, coupling={"end_time": 0.04},
                 output={"particle_interval": 1, "checkpoint_interval": 100})
     whole = prepare(tmp_path, "cloud", "whole", **over)
@@ -432,8 +441,9 @@ def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
     with h5py.File(whole / "output/particles.h5") as a, h5py.File(nudged / "output/particles.h5") as b, \
             h5py.File(resumed / "output/particles.h5") as c:
         assert c["x"].shape == a["x"].shape
-        np.testing.assert_array_equal(c["x"][:201], a["x"][:201])
         d_resumed = np.abs(c["x"][-1] - a["x"][-1]).max()
         d_nudged = np.abs(b["x"][-1] - a["x"][-1]).max()
+        np.testing.assert_array_equal(c["x"][:211], a["x"][:211])    # 10 exchanges on: bitwise
+        np.testing.assert_array_equal(c["v"][:211], a["v"][:211])
     print(f"divergence after 200 exchanges: resumed {d_resumed:.3g} m, nudged by 1e-12 m {d_nudged:.3g} m")
-    assert 0 < d_nudged < 1e-11 and d_resumed < 1e-8
+    assert 0 < d_nudged < 1e-11 and d_resumed <= d_nudged

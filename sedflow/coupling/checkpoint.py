@@ -3,7 +3,7 @@
 A checkpoint at exchange k is one folder, output/checkpoint/k<k>/: LIGGGHTS' restart
 file (dem.restart: grains, velocities, contact history), the coupler's state (state.npz:
 the forces of the interval that follows, the momentum books, the number of rows of every
-record) and manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
+record, and LIGGGHTS' force and torque arrays, which a restart file lacks) and manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
 OpenFOAM's fields of that time are its own time folder, written on request, with the
 driving pressure gradient meanVelocityForce had (uniform/momentumSourceProperties, which
 it reads when it starts there: without it a resumed run restarts the gradient from 0). The folder
@@ -45,8 +45,10 @@ class Checkpoint:
         last = coupler.last
         meta = {"k": k, "fluid_time": fluid_time, "dem_step": int(dem.state().step), "records": records,
                 "fluid_paired": coupler._fluid_paired.tolist(), "fluid_stepped": coupler._fluid_stepped}
+        arrays = dem.force_arrays()          # what the next advance's first half-kick uses
         np.savez(tmp / "state.npz", eps_s=coupler.eps_s, meta=json.dumps(meta),
-                 **{key: getattr(last, key) for key in STATE_KEYS})
+                 **{key: getattr(last, key) for key in STATE_KEYS},
+                 **({} if arrays is None else {f"dem_{k}": v for k, v in arrays.items()}))
         files = {f.name: f.stat().st_size for f in tmp.iterdir()}
         (tmp / "manifest.json").write_text(json.dumps({**{x: meta[x] for x in ("k", "dem_step", "fluid_time")},
                                                        "files": files}))

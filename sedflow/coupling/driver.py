@@ -288,6 +288,8 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False, co
         if resume:
             k0 = coupler.restore(resume, p)
             forces = coupler.last
+            if "dem_f" in resume:                   # the force arrays `run 0` recomputed
+                dem.restore_force_arrays({k: resume["dem_" + k] for k in ("ids", "f", "torque")})
         else:
             k0 = 0
             fields = coupler.to_mesh(p, flow)           # forces for the first interval

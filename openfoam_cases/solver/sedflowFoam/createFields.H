@@ -101,6 +101,9 @@ if (restarted)
         mesh
     );
     voidfraction.oldTime() = vf0;
+    // and a second old time, as the running solver has: the first step's shift
+    // then moves voidfraction_0 into it, where the backward scheme reads it
+    voidfraction.oldTime().oldTime();
 }
 
 // Averaged solid velocity.
@@ -144,11 +147,13 @@ surfaceScalarField phi
 
 // phiU: volumetric flux of U itself (phi/eps_f_f). The turbulence model and
 // the material derivative work with the interstitial velocity U, so they get
-// this flux; it is refreshed after every pressure correction.
+// this flux; it is refreshed after every pressure correction. A checkpoint
+// writes it with its old time (ddtCorr's backward scheme needs both), and a
+// restart reads them back.
 surfaceScalarField phiU
 (
     IOobject("phiU", runTime.timeName(), mesh,
-             IOobject::NO_READ, IOobject::NO_WRITE),
+             IOobject::READ_IF_PRESENT, IOobject::NO_WRITE),
     phi/fvc::interpolate(voidfraction)
 );
 

@@ -151,7 +151,19 @@ int main(int argc, char *argv[])
         }
         else if (word == "write")
         {
-            // checkpoint: the fields of the current time, as a restart point
+            // checkpoint: the fields of the current time, as a restart point,
+            // with the old times the backward scheme reads at the next step and
+            // in DUDt (OpenFOAM writes U_0, not U_0_0, and no phiU): a restart
+            // then takes the step the uninterrupted run takes
+            phiU.writeOpt() = IOobject::AUTO_WRITE;
+            if (phiU.nOldTimes() > 0)
+            {
+                phiU.oldTime().writeOpt() = IOobject::AUTO_WRITE;
+            }
+            if (U.nOldTimes() > 1)
+            {
+                U.oldTime().oldTime().writeOpt() = IOobject::AUTO_WRITE;
+            }
             runTime.writeNow();
             io.sendLine("written " + timeStr());
             continue;

@@ -103,6 +103,19 @@ class DEMTransport(ABC):
     @abstractmethod
     def advance(self, nsteps: int) -> None: ...
 
+    def force_arrays(self) -> dict | None:
+        """LIGGGHTS' per-atom force and torque arrays by id ({"ids", "f", "torque"}), or
+        None where the transport cannot read them. With ``pre no`` the first half-kick of
+        the next advance uses them, and a restart file does not hold them: a resumed run
+        puts them back (restore_force_arrays) to take the step the uninterrupted run takes."""
+        return None
+
+    def restore_force_arrays(self, arrays: dict) -> None:
+        """Put back what force_arrays returned (after start(), before the first advance).
+        Where a transport cannot (files), the first half-kick uses the forces ``run 0``
+        recomputed from the restart: a resumed run is then close to, not equal to, the
+        uninterrupted one."""
+
     @abstractmethod
     def command(self, cmd: str) -> None:
         """Pass an extra LIGGGHTS command through (e.g. write_restart)."""

@@ -231,6 +231,38 @@ class LibraryTransport(DEMTransport):
         f[own] = forces[row[own]]
         k[own] = drag[row[own]]
 
+    def force_arrays(self) -> dict | None:
+        return self._collective("force_arrays")
+
+    def _force_arrays(self) -> dict | None:
+        self._require()
+        n = self._nlocal()
+        ids = self._local_ids(n) if n else np.empty(0, np.int64)
+        f, tq = ((self._atom(k, n, 3).copy() if n else np.empty((0, 3))) for k in ("f", "torque"))
+        if self.comm is not None:
+            parts = self.comm.gather((ids, f, tq), root=0)
+            if self.comm.rank:
+                return None
+            ids, f, tq = (np.concatenate(a) for a in zip(*parts))
+        o = np.argsort(ids, kind="stable")
+        return {"ids": ids[o], "f": f[o], "torque": tq[o]}
+
+    def restore_force_arrays(self, arrays: dict) -> None:
+        self._collective("restore_force_arrays", arrays)
+
+    def _restore_force_arrays(self, arrays: dict) -> None:
+        self._require()
+        n = self._nlocal()
+        if n == 0:
+            return
+        local = self._local_ids(n)
+        ids = arrays["ids"]
+        pos = np.minimum(np.searchsorted(ids, local), len(ids) - 1)
+        if not (ids[pos] == local).all():
+            raise self.error("the checkpoint's force arrays do not hold every atom of the restart file")
+        for k in ("f", "torque"):
+            self._atom(k, n, 3)[:] = arrays[k][pos]
+
     def advance(self, nsteps: int) -> None:
         self.command(self.advance_command(nsteps))
 
