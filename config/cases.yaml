@@ -135,26 +135,28 @@ cases:
   # - contact stiffness 200 -> 20 N/m (Case 1's; dt = tc/50 = 4.3e-6 s instead of 1.4e-6 s);
   # - mesh 90 x 50 x 3 (2a: 1.5 dp cells in y), 60 x 40 x 4 (2b: 2.6 x 0.42 x 1.5 mm);
   # - 50 DEM steps per exchange (CFD dt 2.2e-4 s, the authors' 2e-4);
-  # - duration 1.0 s (2a: 29 H/ub) and 0.8 s after 2 flow-through times of spin-up (2b),
-  #   against ~1000 H/ub for a dune to form: what they show is the whole chain on a real
-  #   bed, and the bed forms (or their absence) measured.
+  # - duration 0.4 s (2a: 12 H/ub) and 0.3 s after one flow-through time of spin-up
+  #   (2b: 0.46 s), against ~1000 H/ub for a dune to form: what they show is the whole
+  #   chain on a real bed, and the bed forms (or their absence) measured;
+  # - grains inserted in the lowest 12 mm (2a) / 10 mm (2b) instead of the channel, so
+  #   the settling is a shorter fall (the bed they settle into is the same).
   case2a_laptop:
     extends: case2a
     domain: {size: [0.156, 0.0384, 0.004], cells: [90, 50, 3]}
     fluid: {ranks: 1}
-    particles: {count: 20000, placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.004]}}
+    particles: {count: 20000, placement: {kind: bed, region: [0, 0.156, 0, 0.012, 0, 0.004]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 1.0, dem_steps_per_exchange: 50}
+    coupling: {end_time: 0.4, dem_steps_per_exchange: 50}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
   case2b_laptop:
     extends: case2b
     domain: {size: [0.156, 0.0167, 0.006], cells: [60, 40, 4]}
-    fluid: {spinup: 0.92, ranks: 1}
-    particles: {count: 30000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.016, 0, 0.006]}}
+    fluid: {spinup: 0.46, ranks: 1}
+    particles: {count: 30000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.010, 0, 0.006]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 0.8, dem_steps_per_exchange: 50}
+    coupling: {end_time: 0.3, dem_steps_per_exchange: 50}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
   # ---- Case 3, suspended load (paper Table 1, section 4.4, Figs. 11-18) ----

@@ -1,16 +1,16 @@
 """Common interface of the DEM (LIGGGHTS) transports.
 
-Two transports drive the same LIGGGHTS input with exactly the same sequence of
-LIGGGHTS commands; they differ only in how per-particle forces get in and how
-particle data gets out:
+Two transports drive the same LIGGGHTS input with the same sequence of LIGGGHTS
+commands; they differ only in how per-particle forces get in and how particle data
+gets out:
 
-* ``library`` (library.py): LIGGGHTS in-process through ctypes.
-* ``files``   (files.py):   the ``liggghts`` executable driven through its stdin.
+* ``library`` (library.py): LIGGGHTS in-process through ctypes; the force F = a - K v
+  from per-atom arrays written in place (``fix couple/cfd/force/implicit``).
+* ``files``   (files.py):   the ``liggghts`` executable driven through its stdin; the
+  same force from atom-style variables read from FIFOs (``fix addforce``).
 
 Command sequence (both transports):
-  start():   the user input script; the transport's force definitions ending in
-             ``fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz``;
-             ``run 0``
+  start():   the user input script; the transport's force fix; ``run 0``
   advance(): ``run N pre no post no``
              (``run N post no`` with ``setup_each_advance=True``)
 
@@ -33,17 +33,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-# The fix every transport uses to apply the external force; the three atom-style
-# variables are defined by each transport before it.
-ADDFORCE_CMD = "fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz"
-
-
-def force_variables(a: str, k: str) -> list[str]:
-    """Atom-style variables F = a - k v evaluated at every DEM step; `a` and `k` name the
-    per-atom values as the transport holds them (`a` formats with i = 1..3, c = x|y|z)."""
-    return [f"variable sedflow_f{c} atom {a.format(i=i, c=c)}-{k}*v{c}" for i, c in enumerate("xyz", 1)]
-
 
 class DEMError(RuntimeError):
     """LIGGGHTS failed: died, reported ERROR, produced NaN, or timed out."""

@@ -38,9 +38,13 @@ import numpy as np
 
 from sedflow.mpi import mpirun
 
-from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
+from .base import DEMTransport, ParticleState, sorted_state
 from .dump import read_binary_dump
 
+# The external force F = a - k v at every DEM step: fix addforce of atom-style variables
+# of the atomfile variables a (3 components) and k
+FORCE_CMDS = [*(f"variable sedflow_f{c} atom v_sedflow_a{c}-v_sedflow_k*v{c}" for c in "xyz"),
+              "fix sedflow_addforce all addforce v_sedflow_fx v_sedflow_fy v_sedflow_fz"]
 DUMP_COLUMNS = "id type x y z vx vy vz omegax omegay omegaz radius"
 F_SETPIPE_SZ = 1031  # Linux fcntl: enlarge the FIFO buffer (fewer wake-ups)
 # atomfile variables read from FIFOs: the force a (3 components) and the drag k
@@ -112,8 +116,7 @@ class FilesTransport(DEMTransport):
         self._count_loop_time = True
         cmds = [f"variable {v} atomfile {self.workdir / (v + '.fifo')}" for v in _COMPONENTS]
         cmds += [
-            *force_variables("v_sedflow_a{c}", "v_sedflow_k"),
-            ADDFORCE_CMD,
+            *FORCE_CMDS,
             # output only from here on: these do not change the physics
             "variable sedflow_step equal step",
             "variable sedflow_dt equal dt",

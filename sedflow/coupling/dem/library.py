@@ -1,9 +1,13 @@
 """LIGGGHTS in-process through ctypes on Debian's libliggghts.so (serial only).
 
-Forces: ``fix sedflow_f all property/atom sedflow_f vector yes no no 0. 0. 0.``
-holds one 3-vector per atom; Python writes it in place through the pointer from
-lammps_extract_fix, and ``fix addforce`` reads it through atom-style variables
-``f_sedflow_f[1..3]``. State: lammps_extract_atom arrays copied into numpy.
+Forces: LIGGGHTS' own CFD-coupling force fix, ``fix couple/cfd/force/implicit``, adds
+Ksl (uf - v) + dragforce to each atom at every step from three per-atom arrays, which
+Python writes in place through the pointers from lammps_extract_fix (Ksl = K, uf = 0,
+dragforce = a: the same F = a - K v as the files transport's `fix addforce` of
+atom-style variables, at an eighth of its cost: the variables took a quarter of
+LIGGGHTS' time in a settled Case 1 bed). It needs a `fix couple/cfd`, here with
+``couple_every 0`` (no exchange of its own). State: lammps_extract_atom arrays copied
+into numpy.
 
 Errors: LIGGGHTS 3.8's Error::all() ends with MPI_Finalize(); exit(1), which ends
 this whole process. So the coupled run executes in a child process that its parent
@@ -30,7 +34,10 @@ import numpy as np
 
 from sedflow.coupling.failure import Watchdog
 
-from .base import ADDFORCE_CMD, DEMTransport, ParticleState, force_variables, sorted_state
+from .base import DEMTransport, ParticleState, sorted_state
+
+# F = Ksl (uf - v) + dragforce on every atom at every step (post_force), as fix addforce
+FORCE_FIX = "fix sedflow_force all couple/cfd/force/implicit"
 
 _LIB = None
 c_dp = ctypes.POINTER(ctypes.c_double)
@@ -132,13 +139,7 @@ class LibraryTransport(DEMTransport):
         self._h = h
         self._call(f"input script {self.input_script}", self._lib.lammps_file, self._h,
                    str(self.input_script).encode())
-        for c in (
-            "fix sedflow_f all property/atom sedflow_f vector yes no no 0. 0. 0.",
-            "fix sedflow_k all property/atom sedflow_k scalar yes no no 0.",
-            *force_variables("f_sedflow_f[{i}]", "f_sedflow_k"),
-            ADDFORCE_CMD,
-            "run 0",
-        ):
+        for c in ("fix sedflow_cfd all couple/cfd couple_every 0 mpi", FORCE_FIX, "run 0"):
             self._cmd(c)
 
     # -- raw access to LIGGGHTS's arrays (valid until the next command) ---------
@@ -221,10 +222,11 @@ class LibraryTransport(DEMTransport):
             return
         row = rows[2]
         own = row >= 0           # unlisted particles get zero, like the files transport
-        p = self._lib.lammps_extract_fix(self._h, b"sedflow_f", 1, 2, 0, 0)  # per-atom array
-        pk = self._lib.lammps_extract_fix(self._h, b"sedflow_k", 1, 1, 0, 0)  # per-atom vector
+        # the per-atom arrays of FORCE_FIX: dragforce (array), Ksl (vector); uf stays 0
+        p = self._lib.lammps_extract_fix(self._h, b"dragforce", 1, 2, 0, 0)
+        pk = self._lib.lammps_extract_fix(self._h, b"Ksl", 1, 1, 0, 0)
         if not (p and pk):
-            raise self.error("lammps_extract_fix('sedflow_f' / 'sedflow_k') returned NULL")
+            raise self.error("lammps_extract_fix('dragforce' / 'Ksl') returned NULL")
         f, k = self._as_array(p, n, 3), self._as_array(pk, n, 0)
         f[:] = 0.0
         k[:] = 0.0
