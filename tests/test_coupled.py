@@ -414,13 +414,14 @@ def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
 
 
 def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
-    """A run resumed from its checkpoint at exchange 200 (of 400) against the uninterrupted
+    """A run resumed from its checkpoint at exchange 200 (of 400), and again at 300, against the uninterrupted
     run, beside the uninterrupted run with one grain moved by 1e-12 m at the start, with a
     driving gradient (meanVelocityForce, restored from the checkpoint). The resumed run
     takes the uninterrupted run's steps: LIGGGHTS' force and torque arrays (which the next
     advance's first half-kick uses, and a restart file lacks) come from the checkpoint, and
     sedflowFoam reads phiU with its old time, U_0_0 and a second old time of eps_f (the
-    backward scheme's history). Measured: bitwise equal for 90 exchanges after the
+    backward scheme's history; after a restart OpenFOAM had stopped writing eps_f's old
+    time, so a resumed run could not resume again). Measured: bitwise equal for 90 exchanges after the
     resume, then round-off (LIGGGHTS' neighbour lists, rebuilt at the restart): 7.8e-18 m
     after 200 exchanges, against 1.0e-12 m for the nudge (2.9e-9 m before this)."""
     over = dict(fluid={"mean_velocity": 0.02}, coupling={"end_time": 0.04},
@@ -434,8 +435,10 @@ def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
     resumed = prepare(tmp_path, "cloud", "resumed", **{**over, "coupling": {"end_time": 0.0201}})
     run_case(resumed)                                  # checkpoints at 100 and 200
     case = resumed / "case.yaml"
-    case.write_text(case.read_text().replace("end_time: 0.0201", "end_time: 0.04"))
-    assert run_case(resumed)["resumed_at"] == 200
+    case.write_text(case.read_text().replace("end_time: 0.0201", "end_time: 0.0301"))
+    assert run_case(resumed)["resumed_at"] == 200      # and a checkpoint at 300
+    case.write_text(case.read_text().replace("end_time: 0.0301", "end_time: 0.04"))
+    assert run_case(resumed)["resumed_at"] == 300      # a resumed run resumes again
     drive = next((resumed / "fluid").glob("0.02*/uniform/momentumSourceProperties")).read_text()
     assert "gradient" in drive
     with h5py.File(whole / "output/particles.h5") as a, h5py.File(nudged / "output/particles.h5") as b, \

@@ -87,17 +87,19 @@ volScalarField voidfraction
 );
 if (restarted)
 {
-    // the field and its history (voidfraction_0), as written
+    // the field and its history (voidfraction_0), as written; read unregistered,
+    // or the copy named voidfraction_0 would keep voidfraction's own old time
+    // out of the registry, and it would never be written again
     voidfraction = volScalarField
     (
         IOobject("voidfraction", runTime.timeName(), mesh,
-                 IOobject::MUST_READ, IOobject::NO_WRITE),
+                 IOobject::MUST_READ, IOobject::NO_WRITE, false),
         mesh
     );
     volScalarField vf0
     (
         IOobject("voidfraction_0", runTime.timeName(), mesh,
-                 IOobject::MUST_READ, IOobject::NO_WRITE),
+                 IOobject::MUST_READ, IOobject::NO_WRITE, false),
         mesh
     );
     voidfraction.oldTime() = vf0;

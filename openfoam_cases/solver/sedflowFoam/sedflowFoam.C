@@ -155,6 +155,7 @@ int main(int argc, char *argv[])
             // with the old times the backward scheme reads at the next step and
             // in DUDt (OpenFOAM writes U_0, not U_0_0, and no phiU): a restart
             // then takes the step the uninterrupted run takes
+            voidfraction.oldTime().writeOpt() = IOobject::AUTO_WRITE;
             phiU.writeOpt() = IOobject::AUTO_WRITE;
             if (phiU.nOldTimes() > 0)
             {
