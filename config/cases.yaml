@@ -91,13 +91,14 @@ cases:
   # Paper scale is cluster work (SLURM profile): dunes take ~1000 bulk time units
   # t ub / H to form. mean_velocity is the domain average meanVelocityForce holds:
   # Re nu / Ly in a closed channel (H = hf/2), Re nu / (2 Ly) in an open one (H = hf).
-  # 100 DEM steps per exchange (the authors' 2b input: DEM 2e-6 s, CFD 2e-4 s).
+  # 100 DEM steps per exchange (the authors' 2b input: DEM 2e-6 s, CFD 2e-4 s). The Case 1
+  # scheme (sedifoam_confined: no drag in the clear fluid above the bed).
   _case2:
     fluid: {timestep: auto, initial: poiseuille, write_interval: 1.0}
     particles: {frozen_layers: 3}
     contact: {stiffness: 200.0, restitution: 0.3, friction: 0.4}
     dem: {timestep: auto, transport: files}
-    coupling: {scheme: sedifoam, dem_steps_per_exchange: 100, drag: syamlal_obrien}
+    coupling: {scheme: sedifoam_confined, dem_steps_per_exchange: 100, drag: syamlal_obrien}
     output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
   # 2a small dune: laminar, walls top and bottom, Re 840, Ga 2.4. No published input:
   # the mesh is Table 1's, uniform. About 34 s = 1000 H/ub (H = 15.7 mm, ub 0.46 m/s).
@@ -178,7 +179,7 @@ cases:
       placement: {kind: bed, region: [0, 0.12, 0, 0.04, 0, 0.06]}
     contact: {stiffness: 200.0, restitution: 0.01, friction: 0.6}
     dem: {timestep: auto, transport: files, ranks: 60}
-    coupling: {scheme: sedifoam, dem_steps_per_exchange: 100, drag: syamlal_obrien, end_time: 10.0}
+    coupling: {scheme: sedifoam_confined, dem_steps_per_exchange: 100, drag: syamlal_obrien, end_time: 10.0}
     output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
   # Fig. 16: the transport rate over a velocity sweep, ub 0.3, 0.5, 0.8, 1.0, 1.2 m/s
   # (mean_velocity = 0.875 ub): cases case3_Ubar0.2625 ... case3_Ubar1.05.
