@@ -217,9 +217,10 @@ def test_files_state_after_extra_run(tmp_path):
 def test_last_words_of_an_openfoam_log(tmp_path):
     from sedflow.coupling.exchange import last_words
     log = tmp_path / "log"
-    log.write_text("Time = 0.001\n\nsmoothSolver ...\nTime = 0.0012\n\n#0  Foam::error::printStack\n"
+    log.write_text("Time = 0.001\n\nCourant Number mean: 0.01 max: 0.2\nsmoothSolver ...\nTime = 0.0012\n\n"
+                   "Courant Number mean: 0.5 max: 41.5\n#0  Foam::error::printStack\n"
                    "#1  Foam::sigFpe::sigHandler(int) at ??:?\n")
-    assert last_words(log).startswith("floating-point exception at Time = 0.0012")
+    assert last_words(log).startswith("floating-point exception at Time = 0.0012, last Courant number 41.5")
     log.write_text("Time = 0.5\n--> FOAM FATAL ERROR: \n\n    Unknown coupling command 'x'\n")
     assert last_words(log) == "fatal error at Time = 0.5: Unknown coupling command 'x'"
     assert last_words(tmp_path / "none") == ""

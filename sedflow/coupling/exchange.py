@@ -78,8 +78,8 @@ class LineChannel:
 
 
 def last_words(log: Path, lines: int = 400) -> str:
-    """What an OpenFOAM log says about its end: a floating-point exception or fatal error
-    (its first message line) and the last time step begun."""
+    """What an OpenFOAM log says about its end: a floating-point exception (with the last
+    Courant number) or fatal error (its first message line) and the last time step begun."""
     try:
         with open(log, "rb") as fh:
             fh.seek(0, os.SEEK_END)
@@ -89,9 +89,12 @@ def last_words(log: Path, lines: int = 400) -> str:
         return ""
     times = [ln.split("=", 1)[1].strip() for ln in tail if ln.startswith("Time = ")]
     when = f" at Time = {times[-1]}" if times else ""
+    courant = [ln.rsplit("max:", 1)[1].strip() for ln in tail if ln.startswith("Courant Number mean:")]
+    co = f", last Courant number {float(courant[-1]):.3g}" if courant else ""
     for i, ln in enumerate(tail):
         if "Floating point exception" in ln or "sigFpe" in ln:
-            return f"floating-point exception{when} (the flow blew up: check the time step and the forcing)"
+            return (f"floating-point exception{when}{co} (the flow blew up: check the time step "
+                    "and the forcing)")
         if "FOAM FATAL" in ln:
             msg = next((m.strip() for m in tail[i + 1:] if m.strip()), "")
             return f"fatal error{when}: {msg}"

@@ -213,6 +213,19 @@ int main(int argc, char *argv[])
 
             Info<< "Time = " << runTime.timeName() << nl << endl;
 
+            // Courant number of the interstitial flux (a blow-up is reported with it)
+            {
+                const scalarField sumPhi
+                (
+                    fvc::surfaceSum(mag(phiU))().primitiveField()
+                );
+                Info<< "Courant Number mean: "
+                    << 0.5*gSum(sumPhi)/gSum(mesh.V().field())*runTime.deltaTValue()
+                    << " max: "
+                    << 0.5*gMax(sumPhi/mesh.V().field())*runTime.deltaTValue()
+                    << endl;
+            }
+
             while (pimple.loop())
             {
                 #include "UEqn.H"
