@@ -102,6 +102,9 @@ cases:
     output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
   # 2a small dune: laminar, walls top and bottom, Re 840, Ga 2.4. No published input:
   # the mesh is Table 1's, uniform. About 34 s = 1000 H/ub (H = 15.7 mm, ub 0.46 m/s).
+  # 20 DEM steps per exchange, not 2b's 100: at nu 1.8e-5 (12x 2b's) the explicit fluid
+  # drag in the bed relaxes the flow by 4.5 of the slip per 100-step CFD step and blows
+  # up (the input check); at 20 steps 0.9.
   case2a:
     extends: _case2
     regime: small dune
@@ -111,7 +114,7 @@ cases:
       count: 79000
       placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.008]}
     dem: {ranks: 16}
-    coupling: {end_time: 35.0}
+    coupling: {end_time: 35.0, dem_steps_per_exchange: 20}
   # 2b vortex dune: LES (kEqn), open channel (free-slip top), Re 6500, Ga 28.4, the flow
   # spun up for 20 flow-through times (20 Lx/ub = 9.2 s) over the frozen bed first.
   # Follows Table 1 where the authors' transport-vortex-dune input differs (their mesh is
@@ -135,7 +138,8 @@ cases:
   #   8 mm settled 5 dp deep, 3 dp of it mobile: too thin for a 7 dp dune);
   # - contact stiffness 200 -> 20 N/m (Case 1's; dt = tc/50 = 4.3e-6 s instead of 1.4e-6 s);
   # - mesh 90 x 50 x 3 (2a: 1.5 dp cells in y), 60 x 40 x 4 (2b: 2.6 x 0.42 x 1.5 mm);
-  # - 50 DEM steps per exchange (CFD dt 2.2e-4 s, the authors' 2e-4);
+  # - 50 DEM steps per exchange in 2b (CFD dt 2.2e-4 s, the authors' 2e-4); 6 in 2a (CFD dt
+  #   2.6e-5 s: its explicit fluid drag needs it, 0.85 of the slip per step; 50 blew up);
   # - duration 0.4 s (2a: 12 H/ub) and 0.3 s after one flow-through time of spin-up
   #   (2b: 0.46 s), against ~1000 H/ub for a dune to form: what they show is the whole
   #   chain on a real bed, and the bed forms (or their absence) measured;
@@ -148,8 +152,8 @@ cases:
     particles: {count: 20000, placement: {kind: bed, region: [0, 0.156, 0, 0.012, 0, 0.004]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 0.4, dem_steps_per_exchange: 50}
-    output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
+    coupling: {end_time: 0.4, dem_steps_per_exchange: 6}
+    output: {particle_interval: 800, vtk_interval: 8000, checkpoint_interval: 8000}
   case2b_laptop:
     extends: case2b
     domain: {size: [0.156, 0.0167, 0.006], cells: [60, 40, 4]}

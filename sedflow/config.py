@@ -420,11 +420,38 @@ def _check_fits(cfg: "CaseConfig") -> None:
             raise ValueError(f"fluid.timestep: the Courant number in x is about {courant:.2g} "
                              f"(3 x mean_velocity x step / cell width); keep it below 1 with a step "
                              f"of at most {cfg.cfd_dt / courant:.3g} s (or fewer DEM steps per exchange)")
+    if cfg.coupling.fluid_drag == "explicit":
+        rate = explicit_drag_rate(cfg) * cfg.cfd_dt
+        if rate > 1:
+            fix = ("fewer DEM steps per exchange: at most "
+                   f"{int(cfg.coupling.dem_steps_per_exchange / rate)}" if cfg.fluid.timestep == "auto"
+                   else f"a fluid.timestep of at most {cfg.cfd_dt / rate:.3g} s")
+            raise ValueError(f"coupling.dem_steps_per_exchange: the fluid's explicit drag relaxes the "
+                             f"flow in a packed bed (eps_s {BED_PACKING}) by {rate:.2g} of the slip per "
+                             f"CFD step (Ksl dt / (rho eps_f)); above 1 it overshoots and grows: use "
+                             f"{fix}, or coupling.fluid_drag: implicit")
     need = count * BYTES_PER_GRAIN + math.prod(n) * BYTES_PER_CELL
     have = _memory_bytes()
     if need > 0.8 * have:
         raise ValueError(f"particles.count / domain.cells: the run needs about {need / 2**30:.3g} GiB, "
                          f"more than 80 % of this machine's {have / 2**30:.3g} GiB; make the case smaller")
+
+
+BED_PACKING = 0.6     # a settled bed's solid fraction, where the drag is strongest
+
+
+def explicit_drag_rate(cfg) -> float:
+    """Ksl / (rho eps_f) (1/s) in a packed bed at rest (slip -> 0): the rate at which an
+    explicit fluid drag pulls the fluid toward the grains. Forward Euler overshoots when
+    it times the CFD step exceeds 1 and diverges above 2."""
+    from sedflow.models import drag as drag_laws
+    d, rho, nu = cfg.particles.diameter, cfg.fluid.rho, cfg.fluid.nu
+    eps_f = 1 - BED_PACKING
+    K = float(drag_laws.make(cfg.coupling.drag).coefficient(np.zeros(1), np.full(1, d), np.full(1, eps_f),
+                                                            rho, nu)[0])
+    if cfg.coupling.model == "B":
+        K /= eps_f                      # the drag carries the pressure gradient
+    return K * BED_PACKING / (math.pi / 6 * d ** 3) / (rho * eps_f)
 
 
 def _format(err: ValidationError, name: str) -> str:

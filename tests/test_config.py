@@ -99,14 +99,14 @@ def test_a_sweep_entry_expands_into_one_case_per_value(tmp_path):
     cat.write_text(open("config/cases.yaml").read() + """
   my_sweep:
     extends: case1a
-    sweep: {coupling.dem_steps_per_exchange: [10, 20, 40]}
+    sweep: {coupling.dem_steps_per_exchange: [5, 10, 20]}
     sweep_label: N
 """)
     cases = load_catalogue(cat)
-    assert "my_sweep" not in cases and sweeps(cat)["my_sweep"] == ["my_sweep_N10", "my_sweep_N20", "my_sweep_N40"]
-    assert [cases[f"my_sweep_N{n}"]["coupling"]["dem_steps_per_exchange"] for n in (10, 20, 40)] == [10, 20, 40]
-    assert cases["my_sweep_N10"]["fluid"] == cases["case1a"]["fluid"]
-    assert load_case(cat, "my_sweep_N40").coupling.dem_steps_per_exchange == 40
+    assert "my_sweep" not in cases and sweeps(cat)["my_sweep"] == ["my_sweep_N5", "my_sweep_N10", "my_sweep_N20"]
+    assert [cases[f"my_sweep_N{n}"]["coupling"]["dem_steps_per_exchange"] for n in (5, 10, 20)] == [5, 10, 20]
+    assert cases["my_sweep_N5"]["fluid"] == cases["case1a"]["fluid"]
+    assert load_case(cat, "my_sweep_N20").coupling.dem_steps_per_exchange == 20
     cat.write_text(open("config/cases.yaml").read() + "\n  bad:\n    extends: case1a\n    sweep: {fluid.nu: 1e-6}\n")
     with pytest.raises(ConfigError, match="sweep: fluid.nu needs a list"):
         load_catalogue(cat)

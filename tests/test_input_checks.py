@@ -39,6 +39,9 @@ BAD = [
     ("settling", {"fluid.turbulence": "RANS"}, "fluid.turbulence"),
     ("settling", {"fluid.top": "open"}, "fluid.top"),
     ("case1a", {"fluid.ranks": 3}, "fluid.ranks"),
+    # the explicit fluid drag at 40 DEM steps per exchange: 1.6 of the slip per CFD step
+    ("case1a", {"coupling.dem_steps_per_exchange": 40}, "coupling.dem_steps_per_exchange"),
+    ("case1a", {"fluid.nu": 2e-5}, "coupling.dem_steps_per_exchange"),       # 4x the drag
     ("case1a", {"fluid.flow_direction": [0, 0, 0]}, "fluid.flow_direction"),
     ("case1a", {"fluid.flow_direction": [0, 1, 0]}, "initial"),      # a poiseuille profile is in x
     ("case1a", {"domain.periodic": [True, True, True]}, "frozen_layers"),   # frozen bottom under moving grains

@@ -11,12 +11,11 @@ suspended_series:
   laptop: [case3_laptop]
   paper: [case3]
 # the runs beyond Case 1 that validate_all (the report and the regime map) includes:
-# Case 3 and the clear-water LES check of the scale (laptop: reduced), and the dune cases
-# at paper scale. The laptop dune runs are measured over their 45-minute budget
-# (docs/validation/README.md: 2b's coupled part alone ~66 min), so they stay a target of
-# their own (validate_dunes) until their reductions are cut to fit.
+# the dune cases, Case 3 and the clear-water LES check of the scale (laptop: the reduced
+# entries, labelled reduced; each laptop dune chain measured at 39 min or less beside
+# other runs: docs/validation/README.md).
 validate_all_extra:
-  laptop: [case3_laptop, les_check]
+  laptop: [case2a_laptop, case2b_laptop, case3_laptop, les_check]
   paper: [case2a, case2b, case3, les_check]
 # reports: results/<name>.html from the results of these cases
 reports:
