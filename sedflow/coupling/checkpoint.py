@@ -3,7 +3,8 @@
 A checkpoint at exchange k is one folder, output/checkpoint/k<k>/: LIGGGHTS' restart
 file (dem.restart: grains, velocities, contact history), the coupler's state (state.npz:
 the forces of the interval that follows, the momentum books, the number of rows of every
-record, and LIGGGHTS' force and torque arrays, which a restart file lacks) and manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
+record, and LIGGGHTS' force and torque arrays, which a restart file lacks) and
+manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
 OpenFOAM's fields of that time are its own time folder, written on request, with the
 driving pressure gradient meanVelocityForce had (uniform/momentumSourceProperties, which
 it reads when it starts there: without it a resumed run restarts the gradient from 0). The folder

@@ -185,12 +185,26 @@ class LibraryTransport(DEMTransport):
             r = self._atom("radius", n)
         step = ctypes.cast(self._lib.lammps_extract_global(self._h, b"ntimestep"), ctypes.POINTER(ctypes.c_int64))[0]
         dt = ctypes.cast(self._lib.lammps_extract_global(self._h, b"dt"), c_dp)[0]
-        if self.comm is not None:
-            parts = self.comm.gather((ids, typ, x, v, om, r), root=0)   # copies
-            if self.comm.rank:
-                return None
-            ids, typ, x, v, om, r = (np.concatenate(a) for a in zip(*parts))
-        return self.check_state(sorted_state(ids, typ, x, v, om, r, step, dt))  # copies
+        gathered = self._gather(ids, typ, x, v, om, r)
+        if gathered is None:
+            return None
+        return self.check_state(sorted_state(*gathered, step, dt))  # copies
+
+    def _gather(self, *arrays):
+        """Per-atom arrays of every rank joined on rank 0 (None on the others); as they are
+        on one rank."""
+        if self.comm is None:
+            return arrays
+        parts = self.comm.gather(arrays, root=0)   # copies
+        if self.comm.rank:
+            return None
+        return [np.concatenate(a) for a in zip(*parts)]
+
+    @staticmethod
+    def _lookup(ids: np.ndarray, local: np.ndarray):
+        """Row in the id-sorted `ids` of each local atom, and whether it is there."""
+        pos = np.minimum(np.searchsorted(ids, local), max(len(ids) - 1, 0))
+        return pos, (ids[pos] == local if len(ids) else np.zeros(len(local), bool))
 
     def set_forces(self, ids, forces, drag=None) -> None:
         ids, forces, drag = self.check_forces(ids, forces, drag)
@@ -211,8 +225,7 @@ class LibraryTransport(DEMTransport):
         if self.comm is not None:
             stale = self.comm.allreduce(stale)           # the check below is collective
         if stale:
-            pos = np.minimum(np.searchsorted(ids, local), max(len(ids) - 1, 0))
-            found = ids[pos] == local if len(ids) else np.zeros(n, bool)
+            pos, found = self._lookup(ids, local)
             known = int(found.sum()) if self.comm is None else self.comm.allreduce(int(found.sum()))
             if known != len(ids):
                 raise ValueError(f"set_forces: {len(ids) - known} of the {len(ids)} ids are not "
@@ -241,11 +254,10 @@ class LibraryTransport(DEMTransport):
         n = self._nlocal()
         ids = self._local_ids(n) if n else np.empty(0, np.int64)
         f, tq = ((self._atom(k, n, 3).copy() if n else np.empty((0, 3))) for k in ("f", "torque"))
-        if self.comm is not None:
-            parts = self.comm.gather((ids, f, tq), root=0)
-            if self.comm.rank:
-                return None
-            ids, f, tq = (np.concatenate(a) for a in zip(*parts))
+        gathered = self._gather(ids, f, tq)
+        if gathered is None:
+            return None
+        ids, f, tq = gathered
         o = np.argsort(ids, kind="stable")
         return {"ids": ids[o], "f": f[o], "torque": tq[o]}
 
@@ -257,10 +269,8 @@ class LibraryTransport(DEMTransport):
         n = self._nlocal()
         if n == 0:
             return
-        local = self._local_ids(n)
-        ids = arrays["ids"]
-        pos = np.minimum(np.searchsorted(ids, local), len(ids) - 1)
-        if not (ids[pos] == local).all():
+        pos, found = self._lookup(arrays["ids"], self._local_ids(n))
+        if not found.all():
             raise self.error("the checkpoint's force arrays do not hold every atom of the restart file")
         for k in ("f", "torque"):
             self._atom(k, n, 3)[:] = arrays[k][pos]
