@@ -108,7 +108,7 @@ def test_sphere_weights_are_the_volume_share_per_layer():
     layer = np.zeros(grid.ncells, dtype=int)
     for j in range(4):
         layer[grid.cell_id[:, j, :].ravel()] = j
-    per_layer = np.array([np.bincount(layer, weights=W[i].toarray().ravel(), minlength=4) for i in range(2)])
+    per_layer = np.array([np.bincount(layer, weights=W.toarray()[i], minlength=4) for i in range(2)])
     np.testing.assert_allclose(per_layer[0], [0.04296875, 0.640625, 0.31640625, 0.0], atol=1e-15)
     # a sphere crossing the bottom wall keeps the part below in the wall layer
     np.testing.assert_allclose(per_layer[1], [0.5, 0.5, 0.0, 0.0], atol=1e-15)

@@ -24,11 +24,37 @@ force the fluid receives is exactly minus the force the particles receive.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 
 from sedflow.coupling import kernels
 from sedflow.coupling.mesh import Grid
+
+
+@dataclass
+class Stencil:
+    """The rows of W without a sparse matrix: grain i's cells cols[i] and weights vals[i]
+    (n, m; a repeated cell just adds up), and the cell layers (y) the grains touch.
+    `W @ field` samples, `W.scatter(q)` is Wᵀ q (compiled loops, kernels.gather/scatter)."""
+    cols: np.ndarray
+    vals: np.ndarray
+    ncells: int
+    layers: np.ndarray      # (ny,) bool: a layer some grain has weight in
+
+    def __matmul__(self, field: np.ndarray) -> np.ndarray:
+        f = np.asarray(field, float)
+        out = kernels.gather(self.cols, self.vals, np.ascontiguousarray(f.reshape(f.shape[0], -1)))
+        return out.reshape((self.cols.shape[0],) + f.shape[1:])
+
+    def scatter(self, q: np.ndarray) -> np.ndarray:
+        return kernels.scatter(self.cols, self.vals, np.ascontiguousarray(q, dtype=float), self.ncells)
+
+    def toarray(self) -> np.ndarray:
+        n, m = self.cols.shape
+        return sp.csr_matrix((self.vals.ravel(), self.cols.ravel(), np.arange(0, n * m + 1, m)),
+                             shape=(n, self.ncells)).toarray()
 
 
 def _sphere_fraction(h: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -68,16 +94,16 @@ class Averaging:
         self.grid, self.kind = grid, kind
         self.smooth = None
         self._confined = None
+        self._ops_by_mask: dict[bytes, tuple] = {}
+        self._layer = np.empty(grid.ncells, dtype=np.int64)     # cell -> its y layer
+        for j in range(grid.cell_id.shape[1]):
+            self._layer[grid.cell_id[:, j, :].ravel()] = j
         if bandwidth is not None:
             ops = [AxisDiffusion(grid.edges[a], grid.periodic[a], bandwidth[a] ** 2 / 4, steps).op
                    if bandwidth[a] > 0 else np.eye(grid.edges[a].size - 1) for a in range(3)]
             if confine and bandwidth[1] > 0:
                 self._confined = (lambda occupied: AxisDiffusion(
                     grid.edges[1], grid.periodic[1], bandwidth[1] ** 2 / 4, steps, occupied).op)
-                self._ops_by_mask: dict[bytes, np.ndarray] = {}
-                self._layer = np.empty(grid.ncells, dtype=np.int64)
-                for j in range(grid.cell_id.shape[1]):
-                    self._layer[grid.cell_id[:, j, :].ravel()] = j
             # The per-axis operators act on different axes, so they commute, and each is
             # self-adjoint in the cell-width inner product: deposit and sampling apply the
             # same S. x and z go as one Kronecker product over each (x, z) plane of
@@ -89,10 +115,12 @@ class Averaging:
             self.smooth = True
 
     # --- particle weights -------------------------------------------------------------
-    def weights(self, x: np.ndarray, radius: np.ndarray | None = None) -> sp.csr_matrix:
+    def weights(self, x: np.ndarray, radius: np.ndarray | None = None) -> Stencil:
         n, g = x.shape[0], self.grid
         if self.kind == "cell":
             cols, vals = g.locate(x)[:, None], np.ones((n, 1))
+            layers = np.zeros(g.cell_id.shape[1], dtype=bool)
+            layers[self._layer[cols[:, 0]]] = True
         else:
             (xl, xh, tx), (zl, zh, tz) = (_axis_weights(g, x[:, a], a) for a in (0, 2))
             if self.kind == "sphere":
@@ -105,48 +133,49 @@ class Averaging:
             else:
                 yl, yh, ty = _axis_weights(g, x[:, 1], 1)
                 iy, wy = np.stack([yl, yh], axis=1), np.stack([1 - ty, ty], axis=1)
-            cols, vals = kernels.corners(g.cell_id, xl, xh, tx, np.ascontiguousarray(iy),
-                                         np.ascontiguousarray(wy), zl, zh, tz)
-        # CSR straight from the (n, m) layout; a repeated column (at a wall) just adds up.
-        m = cols.shape[1]
-        W = sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, n * m + 1, m)),
-                          shape=(n, g.ncells))
-        if self._confined is not None:
-            self._confine_to(W)
-        return W
+            cols, vals, layers = kernels.corners(g.cell_id, xl, xh, tx, np.ascontiguousarray(iy),
+                                                 np.ascontiguousarray(wy), zl, zh, tz)
+        return Stencil(cols, vals, g.ncells, layers)
 
-    def _confine_to(self, W: sp.csr_matrix) -> None:
-        """The vertical smoothing of the layers these weights touch (deposit and sampling
-        of this exchange both use it, so they stay an adjoint pair)."""
-        occupied = np.zeros(self.grid.cell_id.shape[1], dtype=bool)
-        occupied[self._layer[W.indices[W.data != 0]]] = True
-        key = occupied.tobytes()
-        op = self._ops_by_mask.get(key)
-        if op is None:
+    def _vertical(self, layers: np.ndarray):
+        """(rows, Sy on them): the layers the smoothing of these weights acts on and its
+        vertical operator there. Confined (or with no vertical smoothing), only the layers
+        the grains touch: the deposit is zero elsewhere, sampling reads nothing elsewhere,
+        and the confined operator is the identity on an untouched layer."""
+        key = layers.tobytes()
+        hit = self._ops_by_mask.get(key)
+        if hit is None:
             if len(self._ops_by_mask) > 256:     # a bed whose top layers keep changing
                 self._ops_by_mask.clear()
-            op = self._ops_by_mask[key] = self._confined(occupied)
-        self._Sy = op
+            if self._confined is None and self._Sy is not None:
+                rows, Sy = np.arange(layers.size), self._Sy
+            else:
+                rows = np.flatnonzero(layers)
+                Sy = None if self._confined is None else self._confined(layers)[np.ix_(rows, rows)]
+            hit = self._ops_by_mask[key] = (rows, Sy)
+        return hit
 
     # --- the adjoint pair ---------------------------------------------------------------
-    def _apply(self, field: np.ndarray) -> np.ndarray:
-        """The smoothing S on cell fields (ncells, k)."""
-        f = np.matmul(self._Sxz, field[self._planes])     # (ny, nx nz, k), each plane
-        if self._Sy is not None:
-            f = np.tensordot(self._Sy, f, axes=(1, 0))
-        out = np.empty_like(field)
-        out[self._planes] = f
+    def _apply(self, field: np.ndarray, W: Stencil) -> np.ndarray:
+        """The smoothing S of these weights' exchange on cell fields (ncells, k)."""
+        rows, Sy = self._vertical(W.layers)
+        planes = self._planes[rows]
+        f = np.matmul(self._Sxz, field[planes])     # (rows, nx nz, k), each plane
+        if Sy is not None:
+            f = np.tensordot(Sy, f, axes=(1, 0))
+        out = field.copy()
+        out[planes] = f
         return out
 
-    def deposit(self, W: sp.csr_matrix, q: np.ndarray) -> np.ndarray:
+    def deposit(self, W: Stencil, q: np.ndarray) -> np.ndarray:
         """Per-particle extensive quantities q (n, k) -> intensive cell fields (ncells, k)."""
-        phi = np.asarray(W.T @ q) / self.grid.volume[:, None]
-        return phi if self.smooth is None else self._apply(phi)
+        phi = W.scatter(q) / self.grid.volume[:, None]
+        return phi if self.smooth is None else self._apply(phi, W)
 
-    def sample(self, W: sp.csr_matrix, field: np.ndarray) -> np.ndarray:
+    def sample(self, W: Stencil, field: np.ndarray) -> np.ndarray:
         """Cell fields (ncells, k) -> values at the particles (n, k), adjoint of deposit."""
-        f = field if self.smooth is None else self._apply(field)
-        return np.asarray(W @ f)
+        f = field if self.smooth is None else self._apply(field, W)
+        return W @ f
 
 
 class AxisDiffusion:

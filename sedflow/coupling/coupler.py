@@ -93,8 +93,8 @@ class Coupler:
             self._grains_received = np.zeros(3)
             return np.zeros_like(p.v)
         dx = p.x - last.x
-        per = self.periodic
-        dx[:, per] -= self.box[per] * np.round(dx[:, per] / self.box[per])
+        for a in np.flatnonzero(self.periodic):
+            dx[:, a] -= self.box[a] * np.round(dx[:, a] / self.box[a])
         v_mean = dx / self.dt
         felt = last.K[:, None] * (last.u - v_mean) + last.to_fluid
         self._grains_received = felt.sum(axis=0)
@@ -110,7 +110,8 @@ class Coupler:
         d = 2 * p.radius
         W = self.avg.weights(p.x, p.radius)
         at_p = self.sample(W, flow, p)
-        K = self.drag.coefficient(np.linalg.norm(at_p.U - p.v, axis=1), d, at_p.eps_f,
+        slip = at_p.U - p.v
+        K = self.drag.coefficient(np.sqrt(np.einsum("ij,ij->i", slip, slip)), d, at_p.eps_f,
                                   self.props.rho, self.props.nu)
         if self.cfg.coupling.model == "B":
             K = K / at_p.eps_f      # the drag carries the pressure gradient
@@ -125,20 +126,24 @@ class Coupler:
         self._correction = correction.sum(axis=0)
         vp = np.pi / 6 * d ** 3
         explicit_drag = self.cfg.coupling.fluid_drag == "explicit"
-        # the grains' drag momentum the fluid takes: K v against its own new U (implicit),
-        # or K (v - u) with the flow the grains see now (explicit, SediFoam), one deposit
-        drag_momentum = K[:, None] * (p.v - at_p.U if explicit_drag else p.v)
-        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K, drag_momentum,
-                                                 to_fluid - correction]))
-        eps_s, Ksl = c[:, 0], c[:, 4]
-        # Us is volume-weighted (continuity needs eps_s Us); the implicit drag source needs
-        # sum(K v), so the difference goes into Fexp, with minus the explicit forces.
-        Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
+        # The explicit force on the fluid in one deposit (the deposit is linear): the
+        # grains' drag momentum K (v - u) with the flow they see now (explicit, SediFoam)
+        # or K v against its own new U (implicit), plus what else it is owed: the last
+        # interval's correction, less the reaction of the explicit forces.
+        owed = correction - to_fluid
         if explicit_drag:
-            Fexp = c[:, 5:8] - c[:, 8:11]
-            Ksl = np.zeros_like(Ksl)
+            c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v,
+                                                     K[:, None] * (p.v - at_p.U) + owed]))
+            eps_s, Fexp, Ksl = c[:, 0], c[:, 4:7], np.zeros(self.grid.ncells)
         else:
-            Fexp = c[:, 5:8] - Ksl[:, None] * Us - c[:, 8:11]
+            c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K,
+                                                     K[:, None] * p.v + owed]))
+            eps_s, Ksl = c[:, 0], c[:, 4]
+        # Us is volume-weighted (continuity needs eps_s Us); the implicit drag source needs
+        # sum(K v), so the difference goes into Fexp.
+        Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
+        if not explicit_drag:
+            Fexp = c[:, 5:8] - Ksl[:, None] * Us
         if self.balance_weight:
             self._external, on_grains = self._weight_balance(p.type != FROZEN, vp, eps_s)
             Fexp = Fexp + self._external

@@ -1,14 +1,15 @@
 """Compiled (numba) loops of the particle -> mesh weights, the coupler's hot path: one
 pass over the grains instead of some twenty numpy temporaries per exchange (measured
 3.0 -> 0.3 ms at 9,341 grains, benchmarks/bench_coupler.py). Same numbers as the numpy
-formulas they replace, in the same order."""
+formulas they replace, in the same order. The small helpers are inlined into the loops
+(`inline="always"`): called as compiled functions they made the cell lookup 5x slower."""
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _right(a, v):
     """np.searchsorted(a, v, side="right") for one value (numba's allocates per call)."""
     lo, hi = 0, a.size
@@ -21,13 +22,13 @@ def _right(a, v):
     return lo
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wrap(v, lo, length):
     """v moved into [lo, lo + length) by whole periods."""
     return v - length * np.floor((v - lo) / length)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _below(a, h, v):
     """Index i of the interval a[i] <= v < a[i + 1]; h > 0: a is uniform with spacing h,
     so no search (a binary search costs ~30 ns a grain in mispredicted branches)."""
@@ -36,12 +37,18 @@ def _below(a, h, v):
     return _right(a, v) - 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _interval(e, h, v, periodic):
     """Grid interval of v among the lines e (wrapped if periodic, clamped at the ends)."""
-    if periodic:
-        v = _wrap(v, e[0], e[-1] - e[0])
-    return min(max(_below(e, h, v), 0), e.size - 2)
+    n = e.size - 1
+    if periodic and not e[0] <= v < e[n]:
+        v = _wrap(v, e[0], e[n] - e[0])
+    j = _below(e, h, v)
+    if j < 0:
+        return 0
+    if j > n - 1:
+        return n - 1
+    return j
 
 
 @njit(cache=True)
@@ -78,15 +85,19 @@ def linear_axis(c, h, periodic, lo, length, x):
 @njit(cache=True)
 def corners(cell_id, xl, xh, tx, iy, wy, zl, zh, tz):
     """Cells and weights (n, 4 m) of each grain: linear in x and z, the m layers iy with
-    weights wy in y; order z, y, x with x fastest."""
+    weights wy in y; order z, y, x with x fastest. Also the layers (ny,) with weight."""
     n, m = iy.shape
     cols = np.empty((n, 4 * m), np.int64)
     vals = np.empty((n, 4 * m))
+    layers = np.zeros(cell_id.shape[1], np.bool_)
     for i in range(n):
         ix = (xl[i], xh[i])
         iz = (zl[i], zh[i])
         wx = (1.0 - tx[i], tx[i])
         wz = (1.0 - tz[i], tz[i])
+        for b in range(m):
+            if wy[i, b] != 0:
+                layers[iy[i, b]] = True
         q = 0
         for c in range(2):
             for b in range(m):
@@ -94,7 +105,7 @@ def corners(cell_id, xl, xh, tx, iy, wy, zl, zh, tz):
                     cols[i, q] = cell_id[ix[a], iy[i, b], iz[c]]
                     vals[i, q] = wz[c] * wy[i, b] * wx[a]
                     q += 1
-    return cols, vals
+    return cols, vals, layers
 
 
 @njit(cache=True)
@@ -112,3 +123,31 @@ def spacing(a: np.ndarray) -> float:
     """The spacing of uniformly spaced values a, or 0 if they are not uniform."""
     h = np.diff(a)
     return float(h[0]) if h.size and np.allclose(h, h[0], rtol=1e-9) else 0.0
+
+
+@njit(cache=True)
+def gather(cols, vals, field):
+    """out[i] = sum_q vals[i, q] field[cols[i, q]]: the rows W field of a stencil, (n, k)."""
+    n, m = cols.shape
+    k = field.shape[1]
+    out = np.zeros((n, k))
+    for i in range(n):
+        for q in range(m):
+            c, w = cols[i, q], vals[i, q]
+            for j in range(k):
+                out[i, j] += w * field[c, j]
+    return out
+
+
+@njit(cache=True)
+def scatter(cols, vals, q, ncells):
+    """out[c] = sum over the grains of vals[i, .] q[i] at their cells c: Wᵀ q, (ncells, k)."""
+    n, m = cols.shape
+    k = q.shape[1]
+    out = np.zeros((ncells, k))
+    for i in range(n):
+        for s in range(m):
+            c, w = cols[i, s], vals[i, s]
+            for j in range(k):
+                out[c, j] += w * q[i, j]
+    return out

@@ -47,6 +47,13 @@ class Force:
         raise NotImplementedError
 
 
+def cross(a, b):
+    """Row-wise a x b of (n, 3) arrays (np.cross is 3x slower for this shape)."""
+    a0, a1, a2 = a.T
+    b0, b1, b2 = b.T
+    return np.column_stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def volume(d):
     return math.pi / 6 * np.asarray(d) ** 3
 
@@ -79,10 +86,10 @@ class SaffmanLift(Force):
 
     def __call__(self, d, v, fluid, props):
         w = fluid.vorticity
-        mag = np.linalg.norm(w, axis=1)
+        mag = np.sqrt(np.einsum("ij,ij->i", w, w))
         scale = np.where(mag > 0, 1.0 / np.sqrt(np.where(mag > 0, mag, 1.0)), 0.0)
         coef = self.CL * props.rho * math.sqrt(props.nu) * np.asarray(d) ** 2 * scale
-        return coef[:, None] * np.cross(fluid.U - v, w)
+        return coef[:, None] * cross(fluid.U - v, w)
 
 
 @register("added_mass")
