@@ -46,6 +46,12 @@ rule validate_suspended:
         "results/les_check/metrics.json",
 
 
+rule bed_checks:
+    # every bed case of the catalogue: does its coupling leave a settled bed at rest?
+    input:
+        expand("results/bed_check/{case}.json", case=bed_cases()),
+
+
 rule validate_smoke:
     # a tiny Case 1 through the whole pipeline (the test suite runs it)
     input:

@@ -11,30 +11,42 @@ from pathlib import Path
 from sedflow.config import ConfigError, load_case
 
 
-def _prepare(a):
+def _overrides(items) -> dict:
+    """--set key.sub=value (a YAML value) items as a nested dict over the catalogue entry."""
     import yaml
-    from sedflow.case import render
     over: dict = {}
-    for item in a.set or []:   # key.sub=value (a YAML value) on top of the catalogue entry
+    for item in items or []:
         key, _, val = item.partition("=")
         *path, leaf = key.split(".")
         node = over
         for part in path:
             node = node.setdefault(part, {})
         node[leaf] = yaml.safe_load(val)
-    render(load_case(Path(a.catalogue), a.case, over), Path(a.run_dir))
+    return over
+
+
+def _prepare(a):
+    from sedflow.case import render
+    render(load_case(Path(a.catalogue), a.case, _overrides(a.set)), Path(a.run_dir))
     print(f"prepared {a.run_dir}")
 
 
 def _mesh(a):
-    from sedflow.foam import poiseuille, run_utility, write_initial_profile
-    run = Path(a.run_dir)
-    run_utility(["blockMesh"], run / "fluid", "log.blockMesh")
-    cfg = load_case(run / "case.yaml")
-    if cfg.fluid.initial == "poiseuille":
-        hb = json.loads((run / "dem" / "bed.json").read_text())["bed_top"] if (run / "dem" / "bed.json").exists() else 0.0
-        write_initial_profile(run / "fluid", poiseuille(cfg, hb), cfg.fluid.perturbation)
+    from sedflow.foam import mesh
+    mesh(Path(a.run_dir))
     print(f"meshed {a.run_dir}/fluid")
+
+
+def _bed_check(a):
+    from sedflow.bed_check import bed_check
+    m = bed_check(Path(a.catalogue), a.case, Path(a.run_dir), _overrides(a.set), a.exchanges)
+    print(json.dumps(m, indent=2))
+    if not m["passed"]:
+        print(f"sedflow: bed-check: the settled bed of {a.case} does not stay at rest in still water: "
+              f"its mean vertical velocity oscillates by {m['oscillation_rms']:.2g} m/s "
+              f"(limit {m['limit']:.2g}); lower coupling.dem_steps_per_exchange (now "
+              f"{m['dem_steps_per_exchange']})", file=sys.stderr)
+        return 3
 
 
 def _settle(a):
@@ -135,6 +147,14 @@ def main(argv=None) -> int:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a config entry, e.g. --set domain.cells=[4,15,4]")
     p.set_defaults(func=_prepare)
+    p = sub.add_parser("bed-check", help="does the case's coupling leave a settled bed in still "
+                       "water at rest? (a small column of its bed; exit 3 if not)")
+    p.add_argument("case")
+    p.add_argument("run_dir")
+    p.add_argument("--catalogue", default="config/cases.yaml")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config entry")
+    p.add_argument("--exchanges", type=int, default=400)
+    p.set_defaults(func=_bed_check)
     p = sub.add_parser("settle", help="settle the initial bed in LIGGGHTS (no fluid)")
     p.add_argument("run_dir")
     p.set_defaults(func=_settle)
@@ -181,7 +201,7 @@ def main(argv=None) -> int:
     p.set_defaults(func=_report)
     a = ap.parse_args(argv)
     try:
-        a.func(a)
+        rc = a.func(a)
     except ConfigError as e:
         print(f"sedflow: config error: {e}", file=sys.stderr)
         return 2
@@ -192,7 +212,7 @@ def main(argv=None) -> int:
             print(f"sedflow: {type(e).__name__}: {e}", file=sys.stderr)
             return 1
         raise
-    return 0
+    return rc or 0
 
 
 if __name__ == "__main__":

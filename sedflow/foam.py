@@ -65,3 +65,16 @@ def poiseuille(cfg, hb: float):
         eta = np.clip((y - hb) / hf, 0.0, 1.0)
         return 6 * ub * eta * (1 - eta)
     return profile
+
+
+def mesh(run_dir: Path) -> None:
+    """`sedflow mesh`: blockMesh, and the initial flow (Poiseuille over the settled bed)."""
+    import json
+    from sedflow.config import load_case
+    run = Path(run_dir)
+    run_utility(["blockMesh"], run / "fluid", "log.blockMesh")
+    cfg = load_case(run / "case.yaml")
+    if cfg.fluid.initial == "poiseuille":
+        bed = run / "dem" / "bed.json"
+        hb = json.loads(bed.read_text())["bed_top"] if bed.exists() else 0.0
+        write_initial_profile(run / "fluid", poiseuille(cfg, hb), cfg.fluid.perturbation)

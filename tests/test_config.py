@@ -68,7 +68,7 @@ def test_a_named_scheme_sets_its_keys():
     data["coupling"]["scheme"] = "sedifoam"
     c = parse_case(data, "case1b").coupling
     assert (c.model, c.averaging.sample, c.averaging.weights, c.fluid_drag) == ("A", "cell", "trilinear", "explicit")
-    assert c.dem_steps_per_exchange == 20 and "lift" in c.forces
+    assert c.dem_steps_per_exchange == 10 and "lift" in c.forces
     assert c.averaging.bandwidth[1] == pytest.approx(2 ** 0.5)
     assert "pressure_gradient" in c.forces
     for name in SCHEMES:

@@ -17,6 +17,10 @@ suspended_series:
 validate_all_extra:
   laptop: [case2a_laptop, case2b_laptop, case3_laptop, les_check]
   paper: [case2a, case2b, case3, les_check]
+# `sedflow bed-check` before each bed case's coupled run (a still-water column of its bed
+# must stay at rest; ~2 min a case): on for the week-long paper runs, a target
+# (`bed_checks`) on the laptop
+bed_check: {laptop: false, paper: true}
 # reports: results/<name>.html from the results of these cases
 reports:
   report: [settling, cloud, packed_bed, case1a, case1b, case1c, case1d, case1e, case1f, case1g]

@@ -41,11 +41,19 @@ def _setting(case, dotted):
 
 
 def couple_input(wc):
-    """The coupled run starts from the mesh's initial flow, or from the spin-up's."""
+    """The coupled run starts from the mesh's initial flow, or from the spin-up's; at a
+    scale with `bed_check` on, a bed case first passes `sedflow bed-check`."""
     files = [f"runs/{wc.case}/fluid/constant/polyMesh/boundary"]
     if (_setting(wc.case, "fluid.spinup") or 0) > 0:
         files.append(f"runs/{wc.case}/output/spinup.json")
+    if config.get("bed_check", {}).get(config["scale"]) and _placement(wc.case) == "bed":
+        files.append(f"results/bed_check/{wc.case}.json")
     return files
+
+
+def bed_cases():
+    """Every catalogue case that settles a bed (the targets of `bed_checks`)."""
+    return [c for c in _RESOLVED if not c.startswith("_") and _placement(c) == "bed"]
 
 
 def ranks(wc):

@@ -54,6 +54,22 @@ rule spinup:
         "sedflow spinup runs/{wildcards.case} > {log} 2>&1"
 
 
+rule bed_check:
+    # a column of the case's bed in still water must stay at rest under its coupling
+    # (exit 3 otherwise: lower coupling.dem_steps_per_exchange); sedflow/bed_check.py
+    output:
+        "results/bed_check/{case}.json",
+    params:
+        sets=lambda wc: overrides(wc.case),
+        entry=lambda wc: case_entry(wc.case),
+    log:
+        "runs/bed_check/{case}.log",
+    shell:
+        "sedflow bed-check {wildcards.case} runs/bed_check/{wildcards.case} "
+        "--catalogue {config[catalogue]} {params.sets} > {log} 2>&1 "
+        "&& cp runs/bed_check/{wildcards.case}/bed_check.json {output}"
+
+
 rule couple:
     # timing.json marks a finished run. The records (output/particles.h5, fluid.h5) are
     # not declared outputs: Snakemake would delete them before rerunning a killed run,
