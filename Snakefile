@@ -49,7 +49,7 @@ rule validate_suspended:
 rule bed_checks:
     # every bed case of the catalogue: does its coupling leave a settled bed at rest?
     input:
-        expand("results/bed_check/{case}.json", case=bed_cases()),
+        expand("results/{case}_bed_check/metrics.json", case=bed_cases()),
 
 
 rule validate_smoke:

@@ -137,26 +137,27 @@ cases:
   # Laptop versions (REDUCED, never held against Table 3): one bed wavelength (the box,
   # 156 dp) kept, everything else cut to finish in <= 45 min on 2 cores. Reductions, each
   # against the paper's entry above:
-  # - span 8 -> 4 mm (2a), 40 -> 6 mm (2b); the bed 13 -> 7 dp (2a), 9 -> 7 dp (2b) deep:
-  #   20,000 and 30,000 grains instead of 79,000 and 263,000 (a 25,000-grain 2b bed on
-  #   8 mm settled 5 dp deep, 3 dp of it mobile: too thin for a 7 dp dune);
+  # - span 8 -> 3 mm (2a), 40 -> 6 mm (2b); the bed 13 -> 7 dp (2a), 9 -> 7 dp (2b) deep:
+  #   15,000 and 30,000 grains instead of 79,000 and 263,000 (a 25,000-grain 2b bed on
+  #   8 mm settled 5 dp deep, 3 dp of it mobile: too thin for a 7 dp dune; 2a on a 4 mm
+  #   span with 20,000 grains took 60 min);
   # - contact stiffness 200 -> 20 N/m (Case 1's; dt = tc/50 = 4.3e-6 s instead of 1.4e-6 s);
-  # - mesh 90 x 50 x 3 (2a: 1.5 dp cells in y), 60 x 40 x 4 (2b: 2.6 x 0.42 x 1.5 mm);
+  # - mesh 90 x 50 x 2 (2a: 1.7 x 0.77 x 1.5 mm), 60 x 40 x 4 (2b: 2.6 x 0.42 x 1.5 mm);
   # - 50 DEM steps per exchange in 2b (CFD dt 2.2e-4 s, the authors' 2e-4); 6 in 2a (CFD dt
   #   2.6e-5 s: its explicit fluid drag needs it, 0.85 of the slip per step; 50 blew up);
-  # - duration 0.4 s (2a: 12 H/ub) and 0.3 s after one flow-through time of spin-up
+  # - duration 0.35 s (2a: 10 H/ub) and 0.3 s after one flow-through time of spin-up
   #   (2b: 0.46 s), against ~1000 H/ub for a dune to form: what they show is the whole
   #   chain on a real bed, and the bed forms (or their absence) measured;
   # - grains inserted in the lowest 12 mm (2a) / 10 mm (2b) instead of the channel, so
   #   the settling is a shorter fall (the bed they settle into is the same).
   case2a_laptop:
     extends: case2a
-    domain: {size: [0.156, 0.0384, 0.004], cells: [90, 50, 3]}
+    domain: {size: [0.156, 0.0384, 0.003], cells: [90, 50, 2]}
     fluid: {ranks: 1}
-    particles: {count: 20000, placement: {kind: bed, region: [0, 0.156, 0, 0.012, 0, 0.004]}}
+    particles: {count: 15000, placement: {kind: bed, region: [0, 0.156, 0, 0.012, 0, 0.003]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 0.4, dem_steps_per_exchange: 6}
+    coupling: {end_time: 0.35, dem_steps_per_exchange: 6}
     output: {particle_interval: 800, vtk_interval: 8000, checkpoint_interval: 8000}
   case2b_laptop:
     extends: case2b

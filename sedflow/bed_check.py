@@ -53,7 +53,10 @@ def bed_check(catalogue: Path, case: str, run_dir: Path, overrides: dict | None 
     run_case(run_dir, fresh=True)
     m = bed_oscillation(run_dir / "output" / "particles.h5")
     limit = LIMIT * (cfg.fluid.mean_velocity or 1.0)
-    m.update(case=case, dem_steps_per_exchange=cfg.coupling.dem_steps_per_exchange, limit=limit,
-             passed=m["oscillation_rms"] < limit)
-    (run_dir / "bed_check.json").write_text(json.dumps(m, indent=2))
-    return m
+    # in the project's metric shape, so the report lists it with every other check
+    out = {"bed_oscillation_abs": {"value": m["oscillation_rms"], "reference": 0.0, "tolerance": limit,
+                                   "unit": "m/s", "pass": m["oscillation_rms"] < limit, "case": case,
+                                   "dem_steps_per_exchange": cfg.coupling.dem_steps_per_exchange,
+                                   "drift": m["drift"], "records": m["records"]}}
+    (run_dir / "bed_check.json").write_text(json.dumps(out, indent=2))
+    return out["bed_oscillation_abs"]

@@ -41,10 +41,10 @@ def _bed_check(a):
     from sedflow.bed_check import bed_check
     m = bed_check(Path(a.catalogue), a.case, Path(a.run_dir), _overrides(a.set), a.exchanges)
     print(json.dumps(m, indent=2))
-    if not m["passed"]:
+    if not m["pass"]:
         print(f"sedflow: bed-check: the settled bed of {a.case} does not stay at rest in still water: "
-              f"its mean vertical velocity oscillates by {m['oscillation_rms']:.2g} m/s "
-              f"(limit {m['limit']:.2g}); lower coupling.dem_steps_per_exchange (now "
+              f"its mean vertical velocity oscillates by {m['value']:.2g} m/s "
+              f"(limit {m['tolerance']:.2g}); lower coupling.dem_steps_per_exchange (now "
               f"{m['dem_steps_per_exchange']})", file=sys.stderr)
         return 3
 

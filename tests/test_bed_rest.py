@@ -45,9 +45,9 @@ def test_bed_oscillation_by_hand(tmp_path):
 def test_case1_bed_rests_in_still_water(tmp_path, steps, rests):
     m = bed_check("config/cases.yaml", "case1a", tmp_path / "col",
                   {"coupling": {"dem_steps_per_exchange": steps}}, exchanges=200 * 20 // steps)
-    assert m["passed"] is rests
-    assert json.loads((tmp_path / "col" / "bed_check.json").read_text())["passed"] is rests
+    assert m["pass"] is rests
+    assert json.loads((tmp_path / "col" / "bed_check.json").read_text())["bed_oscillation_abs"]["pass"] is rests
     if rests:
-        assert m["oscillation_rms"] < 0.1 * m["limit"]
+        assert m["value"] < 0.1 * m["tolerance"]
     else:     # the period-4 oscillation of the lagged pressure force: ~1 mm/s
-        assert m["oscillation_rms"] > 10 * m["limit"]
+        assert m["value"] > 10 * m["tolerance"]

@@ -47,7 +47,7 @@ def couple_input(wc):
     if (_setting(wc.case, "fluid.spinup") or 0) > 0:
         files.append(f"runs/{wc.case}/output/spinup.json")
     if config.get("bed_check", {}).get(config["scale"]) and _placement(wc.case) == "bed":
-        files.append(f"results/bed_check/{wc.case}.json")
+        files.append(f"results/{wc.case}_bed_check/metrics.json")
     return files
 
 

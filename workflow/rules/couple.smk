@@ -57,17 +57,18 @@ rule spinup:
 rule bed_check:
     # a column of the case's bed in still water must stay at rest under its coupling
     # (exit 3 otherwise: lower coupling.dem_steps_per_exchange); sedflow/bed_check.py
+    # (results/<case>_bed_check/metrics.json: the report lists it with the other checks)
     output:
-        "results/bed_check/{case}.json",
+        "results/{case}_bed_check/metrics.json",
     params:
         sets=lambda wc: overrides(wc.case),
         entry=lambda wc: case_entry(wc.case),
     log:
-        "runs/bed_check/{case}.log",
+        "runs/{case}_bed_check/bed_check.log",
     shell:
-        "sedflow bed-check {wildcards.case} runs/bed_check/{wildcards.case} "
+        "sedflow bed-check {wildcards.case} runs/{wildcards.case}_bed_check "
         "--catalogue {config[catalogue]} {params.sets} > {log} 2>&1 "
-        "&& cp runs/bed_check/{wildcards.case}/bed_check.json {output}"
+        "&& cp runs/{wildcards.case}_bed_check/bed_check.json {output}"
 
 
 rule couple:

@@ -104,7 +104,7 @@ rule metrics:
         "sedflow metrics runs/{wildcards.case} results/{wildcards.case}"
 
 
-ruleorder: settling_metrics > cloud_metrics > packed_bed_metrics > les_check > case1_metrics > dune_metrics > suspended_metrics > metrics
+ruleorder: bed_check > settling_metrics > cloud_metrics > packed_bed_metrics > les_check > case1_metrics > dune_metrics > suspended_metrics > metrics
 
 
 def dune_series():
