@@ -106,9 +106,10 @@ cases:
     output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
   # 2a small dune: laminar, walls top and bottom, Re 840, Ga 2.4. No published input:
   # the mesh is Table 1's, uniform. About 34 s = 1000 H/ub (H = 15.7 mm, ub 0.46 m/s).
-  # 20 DEM steps per exchange, not 2b's 100: at nu 1.8e-5 (12x 2b's) the explicit fluid
+  # 10 DEM steps per exchange, not 2b's 100: at nu 1.8e-5 (12x 2b's) the explicit fluid
   # drag in the bed relaxes the flow by 4.5 of the slip per 100-step CFD step and blows
-  # up (the input check); at 20 steps 0.9.
+  # up (the input check); at 20 steps (0.9) the bed does not stay at rest (`sedflow
+  # bed-check case2a`: bed-mean vy oscillates by 4.7 mm/s); at 10, 7e-8 m/s.
   case2a:
     extends: _case2
     regime: small dune
@@ -118,7 +119,7 @@ cases:
       count: 79000
       placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.008]}
     dem: {ranks: 16}
-    coupling: {end_time: 35.0, dem_steps_per_exchange: 20}
+    coupling: {end_time: 35.0, dem_steps_per_exchange: 10}
   # 2b vortex dune: LES (kEqn), open channel (free-slip top), Re 6500, Ga 28.4, the flow
   # spun up for 20 flow-through times (20 Lx/ub = 9.2 s) over the frozen bed first.
   # Follows Table 1 where the authors' transport-vortex-dune input differs (their mesh is
