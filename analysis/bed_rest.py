@@ -5,8 +5,7 @@ Model A's pressure-gradient force on the grains comes from the fluid step of the
 exchange and is held over the interval. In a deep packed bed with a strong drag that lag
 drives a period-4-exchange oscillation of the whole bed (measured in a 4 x 16 x 4 mm
 column of the Case 1 bed: bed-mean |vy| 1 mm/s at 20 DEM steps per exchange, none at
-10; docs/validation/README.md, "Bed at rest"), which the instantaneous-speed definition
-of the mobile layer (|up| > 0.005 Um_f) counts as motion.
+10; docs/validation/README.md, "A settled bed in still water must stay at rest").
 """
 from __future__ import annotations
 

@@ -50,8 +50,8 @@ cases:
       end_time: 3.0
       # 10, not the authors' 20: at 20 the pressure-gradient force, held over the exchange,
       # drives a period-4-exchange oscillation of the whole packed bed (bed-mean vy 0.74
-      # mm/s in still water, `sedflow bed-check case1a`; 6.5e-10 m/s at 10), which the
-      # mobile-layer threshold 0.005 Um_f counts as motion (docs/validation/README.md)
+      # mm/s in still water, `sedflow bed-check case1a`; 6.5e-10 m/s at 10;
+      # docs/validation/README.md, "A settled bed in still water must stay at rest")
       dem_steps_per_exchange: 10
       drag: syamlal_obrien
       # = coupling.scheme: sedifoam_confined: the authors' BL24 treatment (explicit
