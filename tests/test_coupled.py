@@ -261,6 +261,29 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
         np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=1e-12)
 
 
+def test_a_run_folder_rendered_for_another_setup_starts_fresh(tmp_path):
+    """Snakemake re-renders a run folder when its catalogue entry changes; the checkpoint
+    of the old setup must not be resumed under the new one (it was: a Case 1 run at 10
+    DEM steps continued the 20-step run's grains at its exchange 4000). A longer
+    end_time alone resumes."""
+    over = dict(coupling={"end_time": 0.02}, output={"particle_interval": 1, "checkpoint_interval": 100})
+    run = prepare(tmp_path, "cloud", "run", **over)
+    assert run_case(run)["resumed_at"] == 0
+    longer = dict(over, coupling={"end_time": 0.03})
+    prepare(tmp_path, "cloud", "run", **longer)
+    assert run_case(run)["resumed_at"] == 100           # the same setup, run further
+    other = dict(longer, contact={"friction": 0.2})
+    prepare(tmp_path, "cloud", "run", **other)
+    timing = run_case(run)
+    assert timing["resumed_at"] == 0 and timing["exchanges"] == 300
+    old = list((run / "output" / "superseded").glob("*/checkpoint/latest/manifest.json"))
+    assert len(old) == 1 and (old[0].parents[2] / "particles.h5").exists()   # set aside, not lost
+    clean = prepare(tmp_path, "cloud", "clean", **other)
+    run_case(clean)
+    with h5py.File(run / "output/particles.h5") as a, h5py.File(clean / "output/particles.h5") as b:
+        np.testing.assert_array_equal(a["x"][:], b["x"][:])     # as if the folder were new
+
+
 @pytest.mark.parametrize("sample, fluid_drag", [("cell", "implicit"), ("trilinear", "implicit"),
                                                 ("cell", "explicit"), ("adjoint", "explicit")])
 def test_unsmoothed_fluid_sampling_keeps_the_momentum_books(tmp_path, sample, fluid_drag):

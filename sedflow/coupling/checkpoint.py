@@ -11,25 +11,77 @@ it reads when it starts there: without it a resumed run restarts the gradient fr
 is made as k<k>.tmp and renamed when complete, then the link `latest` is replaced
 atomically: a run killed at any moment leaves the previous checkpoint whole. The last
 `keep` checkpoints are kept.
+
+Each checkpoint records the fingerprint of the setup it continues (`setup_fingerprint`:
+the case without its duration and output settings, and the settled bed). A run folder
+rendered again for a changed case has checkpoints of another setup: resuming one would
+put the old grains and flow under the new settings, so the run sets them aside
+(`supersede`) and starts fresh.
 """
 from __future__ import annotations
 
+import datetime
+import hashlib
 import json
 import os
 import shutil
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from sedflow.coupling.exchange import SolverError
 
 STATE_KEYS = ("K", "u", "u_adj", "v", "x", "explicit", "to_fluid")
 
 
+def setup_fingerprint(run_dir: Path) -> str:
+    """sha256 of what a resumed run must share with its checkpoint: case.yaml without
+    coupling.end_time and output (a run may be extended, its records thinned), and the
+    settled bed dem/bed.data."""
+    run_dir = Path(run_dir)
+    case = yaml.safe_load((run_dir / "case.yaml").read_text())
+    case.pop("output", None)
+    case.get("coupling", {}).pop("end_time", None)
+    h = hashlib.sha256(json.dumps(case, sort_keys=True).encode())
+    bed = run_dir / "dem" / "bed.data"
+    if bed.exists():
+        h.update(bed.read_bytes())
+    return h.hexdigest()
+
+
+def supersede(run_dir: Path) -> Path:
+    """Move a previous setup's records and checkpoints (output/*) and its fluid time
+    folders into output/superseded/<UTC time>/: the new run starts from nothing of
+    them, and nothing computed is lost."""
+    run_dir = Path(run_dir)
+    out = run_dir / "output"
+    dest = out / "superseded" / datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    dest.mkdir(parents=True)
+    for item in out.iterdir():
+        if item.name not in ("superseded", "run.lock", "heartbeat"):
+            shutil.move(str(item), dest / item.name)
+    fluid = run_dir / "fluid"
+    for t in fluid.iterdir() if fluid.is_dir() else ():
+        if t.is_dir() and t.name != "0" and _is_time(t.name):
+            (dest / "fluid").mkdir(exist_ok=True)
+            shutil.move(str(t), dest / "fluid" / t.name)
+    return dest
+
+
+def _is_time(name: str) -> bool:
+    try:
+        float(name)
+    except ValueError:
+        return False
+    return True
+
+
 class Checkpoint:
-    def __init__(self, folder: Path, keep: int = 2, on_prune=None):
-        """on_prune(fluid_time): called for each checkpoint dropped (its fluid fields go)."""
-        self.folder, self.keep, self.on_prune = Path(folder), keep, on_prune
+    def __init__(self, folder: Path, keep: int = 2, on_prune=None, setup: str | None = None):
+        """on_prune(fluid_time): called for each checkpoint dropped (its fluid fields go);
+        setup: the run's setup fingerprint, recorded in each checkpoint."""
+        self.folder, self.keep, self.on_prune, self.setup = Path(folder), keep, on_prune, setup
         self.latest = self.folder / "latest"
         self.dem_file = self.latest / "dem.restart"   # what dem/restart.in reads
 
@@ -52,7 +104,7 @@ class Checkpoint:
                  **({} if arrays is None else {f"dem_{k}": v for k, v in arrays.items()}))
         files = {f.name: f.stat().st_size for f in tmp.iterdir()}
         (tmp / "manifest.json").write_text(json.dumps({**{x: meta[x] for x in ("k", "dem_step", "fluid_time")},
-                                                       "files": files}))
+                                                       "files": files, "setup": self.setup}))
         shutil.rmtree(final, ignore_errors=True)
         os.replace(tmp, final)
         link = self.folder / "latest.tmp"
@@ -63,6 +115,12 @@ class Checkpoint:
             if self.on_prune:
                 self.on_prune(json.loads((old / "manifest.json").read_text())["fluid_time"])
             shutil.rmtree(old, ignore_errors=True)
+
+    def of_this_setup(self) -> bool:
+        """Whether the latest checkpoint continues this setup (one that records none, from
+        before setups were recorded, is not taken for it: it is set aside, not lost)."""
+        recorded = json.loads((self.latest / "manifest.json").read_text()).get("setup")
+        return self.setup is None or recorded == self.setup
 
     def load(self) -> dict:
         manifest = json.loads((self.latest / "manifest.json").read_text())

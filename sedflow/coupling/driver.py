@@ -36,7 +36,7 @@ from sedflow.coupling.dem import DEMError, make_transport
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.failure import ENV as failure_env, report
 from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time
-from sedflow.coupling.checkpoint import Checkpoint
+from sedflow.coupling.checkpoint import Checkpoint, setup_fingerprint, supersede
 from sedflow.coupling.coupler import Coupler
 from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
@@ -253,7 +253,11 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False, co
     n_x = cfg.n_exchanges
     N = cfg.coupling.dem_steps_per_exchange
     every = cfg.output.checkpoint_interval
-    ckpt = Checkpoint(out / "checkpoint")
+    ckpt = Checkpoint(out / "checkpoint", setup=setup_fingerprint(run_dir))
+    if ckpt.exists() and not fresh and not ckpt.of_this_setup():
+        moved = supersede(run_dir)
+        print(f"[{cfg.name}] the checkpoint is of another setup (case.yaml or the settled bed "
+              f"changed since): starting fresh; the previous run's output is in {moved}", flush=True)
     resume = ckpt.load() if ckpt.exists() and not fresh else None
     # OpenFOAM from the checkpoint's fields (LIGGGHTS from its restart file), or from 0
     set_start_time(run_dir / "fluid", resume["meta"]["fluid_time"] if resume else 0)
