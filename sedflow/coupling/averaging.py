@@ -95,6 +95,7 @@ class Averaging:
         self.smooth = None
         self._confined = None
         self._ops_by_mask: dict[bytes, tuple] = {}
+        self._all_layers = np.arange(grid.cell_id.shape[1])
         self._layer = np.empty(grid.ncells, dtype=np.int64)     # cell -> its y layer
         for j in range(grid.cell_id.shape[1]):
             self._layer[grid.cell_id[:, j, :].ravel()] = j
@@ -142,16 +143,15 @@ class Averaging:
         vertical operator there. Confined (or with no vertical smoothing), only the layers
         the grains touch: the deposit is zero elsewhere, sampling reads nothing elsewhere,
         and the confined operator is the identity on an untouched layer."""
+        if self._confined is None and self._Sy is not None:     # smoothed over every layer
+            return self._all_layers, self._Sy
         key = layers.tobytes()
         hit = self._ops_by_mask.get(key)
         if hit is None:
             if len(self._ops_by_mask) > 256:     # a bed whose top layers keep changing
                 self._ops_by_mask.clear()
-            if self._confined is None and self._Sy is not None:
-                rows, Sy = np.arange(layers.size), self._Sy
-            else:
-                rows = np.flatnonzero(layers)
-                Sy = None if self._confined is None else self._confined(layers)[np.ix_(rows, rows)]
+            rows = np.flatnonzero(layers)
+            Sy = None if self._confined is None else self._confined(layers)[np.ix_(rows, rows)]
             hit = self._ops_by_mask[key] = (rows, Sy)
         return hit
 

@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 
 from sedflow.coupling.exchange import SolverError
+from sedflow.coupling.fluid import written_times
 
 STATE_KEYS = ("K", "u", "u_adj", "v", "x", "explicit", "to_fluid")
 
@@ -62,19 +63,10 @@ def supersede(run_dir: Path) -> Path:
         if item.name not in ("superseded", "run.lock", "heartbeat"):
             shutil.move(str(item), dest / item.name)
     fluid = run_dir / "fluid"
-    for t in fluid.iterdir() if fluid.is_dir() else ():
-        if t.is_dir() and t.name != "0" and _is_time(t.name):
-            (dest / "fluid").mkdir(exist_ok=True)
-            shutil.move(str(t), dest / "fluid" / t.name)
+    for t in written_times(fluid) if fluid.is_dir() else ():
+        (dest / "fluid").mkdir(exist_ok=True)
+        shutil.move(str(t), dest / "fluid" / t.name)
     return dest
-
-
-def _is_time(name: str) -> bool:
-    try:
-        float(name)
-    except ValueError:
-        return False
-    return True
 
 
 class Checkpoint:

@@ -110,8 +110,7 @@ class Coupler:
         d = 2 * p.radius
         W = self.avg.weights(p.x, p.radius)
         at_p = self.sample(W, flow, p)
-        slip = at_p.U - p.v
-        K = self.drag.coefficient(np.sqrt(np.einsum("ij,ij->i", slip, slip)), d, at_p.eps_f,
+        K = self.drag.coefficient(force_models.norm(at_p.U - p.v), d, at_p.eps_f,
                                   self.props.rho, self.props.nu)
         if self.cfg.coupling.model == "B":
             K = K / at_p.eps_f      # the drag carries the pressure gradient
@@ -131,19 +130,18 @@ class Coupler:
         # or K v against its own new U (implicit), plus what else it is owed: the last
         # interval's correction, less the reaction of the explicit forces.
         owed = correction - to_fluid
-        if explicit_drag:
-            c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v,
-                                                     K[:, None] * (p.v - at_p.U) + owed]))
-            eps_s, Fexp, Ksl = c[:, 0], c[:, 4:7], np.zeros(self.grid.ncells)
-        else:
-            c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, K,
-                                                     K[:, None] * p.v + owed]))
-            eps_s, Ksl = c[:, 0], c[:, 4]
+        drag_momentum = K[:, None] * (p.v - at_p.U if explicit_drag else p.v)
+        implicit_K = [] if explicit_drag else [K]
+        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, *implicit_K, drag_momentum + owed]))
+        eps_s, Fexp = c[:, 0], c[:, -3:]
         # Us is volume-weighted (continuity needs eps_s Us); the implicit drag source needs
         # sum(K v), so the difference goes into Fexp.
         Us = c[:, 1:4] / np.where(eps_s > 1e-300, eps_s, 1.0)[:, None]
-        if not explicit_drag:
-            Fexp = c[:, 5:8] - Ksl[:, None] * Us
+        if explicit_drag:
+            Ksl = np.zeros(self.grid.ncells)
+        else:
+            Ksl = c[:, 4]
+            Fexp = Fexp - Ksl[:, None] * Us
         if self.balance_weight:
             self._external, on_grains = self._weight_balance(p.type != FROZEN, vp, eps_s)
             Fexp = Fexp + self._external

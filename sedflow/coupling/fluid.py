@@ -70,6 +70,16 @@ def remove_exchange_dir(xdir: Path) -> None:
         shutil.rmtree(xdir)
 
 
+def written_times(case_dir: Path) -> list[Path]:
+    """The time folders of an OpenFOAM case other than 0, in time order."""
+    def t(p):
+        try:
+            return float(p.name)
+        except ValueError:
+            return None
+    return sorted((p for p in Path(case_dir).iterdir() if p.is_dir() and t(p) not in (None, 0.0)), key=t)
+
+
 def set_start_time(case_dir: Path, t: float) -> None:
     """Start OpenFOAM from the fields written at time t (a checkpoint)."""
     import foamlib

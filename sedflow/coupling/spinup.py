@@ -26,7 +26,7 @@ from sedflow.bed import read_data
 from sedflow.config import load_case
 from sedflow.coupling.coupler import Coupler
 from sedflow.coupling.driver import check_ranks
-from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time
+from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time, written_times
 from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder
 from sedflow.foam import run_utility
@@ -39,15 +39,6 @@ class FrozenBed:
     x: np.ndarray
     v: np.ndarray
     radius: np.ndarray
-
-
-def _time_dirs(case: Path) -> list[Path]:
-    def t(p):
-        try:
-            return float(p.name)
-        except ValueError:
-            return None
-    return sorted((p for p in case.iterdir() if p.is_dir() and t(p) not in (None, 0.0)), key=t)
 
 
 def spin_up(run_dir: Path) -> dict:
@@ -86,7 +77,7 @@ def spin_up(run_dir: Path) -> dict:
             shutil.rmtree(p)
     # the last fields become the initial ones; every later folder goes (the coupled run
     # starts at 0 and a stale time folder would shadow its own writes)
-    dirs = _time_dirs(fluid_dir)
+    dirs = written_times(fluid_dir)
     last = dirs[-1]
     for f in last.iterdir():
         if f.is_file():

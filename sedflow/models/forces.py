@@ -54,6 +54,11 @@ def cross(a, b):
     return np.column_stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
+def norm(a):
+    """Row-wise |a| of an (n, 3) array (faster than np.linalg.norm for this shape)."""
+    return np.sqrt(np.einsum("ij,ij->i", a, a))
+
+
 def volume(d):
     return math.pi / 6 * np.asarray(d) ** 3
 
@@ -86,7 +91,7 @@ class SaffmanLift(Force):
 
     def __call__(self, d, v, fluid, props):
         w = fluid.vorticity
-        mag = np.sqrt(np.einsum("ij,ij->i", w, w))
+        mag = norm(w)
         scale = np.where(mag > 0, 1.0 / np.sqrt(np.where(mag > 0, mag, 1.0)), 0.0)
         coef = self.CL * props.rho * math.sqrt(props.nu) * np.asarray(d) ** 2 * scale
         return coef[:, None] * cross(fluid.U - v, w)
