@@ -142,6 +142,14 @@ def bed_height(y: np.ndarray, eps_s: np.ndarray, level: float = 0.10) -> float:
     return crossing_height(y, eps_s, level)
 
 
+def bed_top_excess(hb: float, r: np.ndarray, lx: float, lz: float, eps_bed: float) -> float:
+    """hb minus the height of a sharp-topped bed of the same grains packed at eps_bed
+    throughout: what the bed's top adds (its last half layer ~0.5 dp at rest, more when
+    the surface dilates). Sun & Xiao's Table 2 rows give ~1.5-1.7 dp at every Phi (9,341
+    grains in all: hb = Ly - hf) but 0.0 for 1e; a diagnostic for hf/dp, no reference."""
+    return float(hb - (4 / 3 * np.pi * np.sum(np.asarray(r) ** 3)) / (lx * lz * eps_bed))
+
+
 def bed_solid_fraction(y: np.ndarray, r: np.ndarray, dp: float, lx: float, lz: float) -> float:
     """Eq. 8: eps_bed = 1/(y2 - y1) * integral_{y1}^{y2} eps_s dy, y1 = 3 dp, y2 = 6 dp,
     evaluated exactly as the sphere volume inside that one slab."""
@@ -317,6 +325,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
             "hm_err": float(np.std(hm_blocks) / math.sqrt(max(len(hm_blocks) - 1, 1))),
             "drag_clear_fluid_fraction": clear_fluid_drag_fraction(y_edges, drag, yc, eps),
             "hb": hb, "hf": hf, "eps_bed": eps_bed,
+            "hb_excess": bed_top_excess(hb, r, lx, lz, eps_bed),
             "qf": qf, "re_bulk": re_bulk, "phi_pois": shields_poiseuille(re_bulk, ga, dp, hf),
             "q_visc_D": q_visc_d(ga, nu), "q_visc_h": q_visc_h(ga, nu, dp, hf),
             "Um_f": um, "h_star": ly - y_max, "hm": hm,

@@ -112,6 +112,13 @@ def test_lattice_solid_fraction_and_eps_bed():
     assert c1.bed_solid_fraction(x[:, 1], r, DP, 6 * DP, 4 * DP) == pytest.approx(math.pi / 6)
 
 
+def test_bed_top_excess_of_a_lattice():
+    # 6 x 8 x 4 grains of diameter DP on a cubic lattice of spacing DP: packed at pi/6 they
+    # fill 8 DP exactly, so a bed height of 8.3 DP has 0.3 DP of top
+    r = np.full(6 * 8 * 4, DP / 2)
+    assert c1.bed_top_excess(8.3 * DP, r, 6 * DP, 4 * DP, math.pi / 6) == pytest.approx(0.3 * DP)
+
+
 def test_crossing_height_linear_profile_and_topmost():
     y = np.linspace(0, 1, 11)
     assert c1.bed_height(y, 0.5 - 0.5 * y) == pytest.approx(0.8)

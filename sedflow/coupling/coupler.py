@@ -97,7 +97,7 @@ class Coupler:
             dx[:, a] -= self.box[a] * np.round(dx[:, a] / self.box[a])
         v_mean = dx / self.dt
         felt = last.K[:, None] * (last.u - v_mean) + last.to_fluid
-        self._grains_received = felt.sum(axis=0)
+        self._grains_received = force_models.total(felt)
         if not self._fluid_stepped:
             return -felt    # the first forces were set before any fluid step: all of it
         return last.K[:, None] * (v_mean - last.v + last.u_adj - last.u)
@@ -122,7 +122,7 @@ class Coupler:
             if f.to_fluid:
                 to_fluid += fi
         correction = self.close_interval(p)
-        self._correction = correction.sum(axis=0)
+        self._correction = force_models.total(correction)
         vp = np.pi / 6 * d ** 3
         explicit_drag = self.cfg.coupling.fluid_drag == "explicit"
         # The explicit force on the fluid in one deposit (the deposit is linear): the
@@ -192,7 +192,7 @@ class Coupler:
         """(fluid, grains): the coupling force (N) each received for the interval just
         run, from the grains' displacement and the fluid's source; they sum to zero."""
         src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp - self._external
-        received = (src * self.grid.volume[:, None]).sum(axis=0)
+        received = self.grid.volume @ src
         fluid = self._fluid_paired + self._correction
         self._fluid_paired = received - self._correction
         self._fluid_stepped = True
