@@ -9,6 +9,7 @@ import numpy as np
 
 from sedflow.bed import FROZEN
 from sedflow.config import CaseConfig
+from sedflow.coupling import kernels
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.checkpoint import STATE_KEYS
 from sedflow.coupling.dem import DEMError
@@ -92,15 +93,12 @@ class Coupler:
         if last is None:
             self._grains_received = np.zeros(3)
             return np.zeros_like(p.v)
-        dx = p.x - last.x
-        for a in np.flatnonzero(self.periodic):
-            dx[:, a] -= self.box[a] * np.round(dx[:, a] / self.box[a])
-        v_mean = dx / self.dt
-        felt = last.K[:, None] * (last.u - v_mean) + last.to_fluid
+        felt, owed = kernels.interval_drag(p.x, last.x, self.box, self.periodic, self.dt, last.K,
+                                           last.u, last.v, last.u_adj, last.to_fluid)
         self._grains_received = force_models.total(felt)
         if not self._fluid_stepped:
             return -felt    # the first forces were set before any fluid step: all of it
-        return last.K[:, None] * (v_mean - last.v + last.u_adj - last.u)
+        return owed
 
     def to_mesh(self, p, flow: FluidState):
         """Step 2: the fields for the fluid from the new grain state and the last flow."""
@@ -128,11 +126,17 @@ class Coupler:
         # The explicit force on the fluid in one deposit (the deposit is linear): the
         # grains' drag momentum K (v - u) with the flow they see now (explicit, SediFoam)
         # or K v against its own new U (implicit), plus what else it is owed: the last
-        # interval's correction, less the reaction of the explicit forces.
-        owed = correction - to_fluid
-        drag_momentum = K[:, None] * (p.v - at_p.U if explicit_drag else p.v)
-        implicit_K = [] if explicit_drag else [K]
-        c = self.avg.deposit(W, np.column_stack([vp, vp[:, None] * p.v, *implicit_K, drag_momentum + owed]))
+        # interval's correction, less the reaction of the explicit forces. Columns: volume,
+        # volume v, [K], that force; filled in place (temporaries cost as much as the deposit).
+        q = np.empty((len(vp), 7 if explicit_drag else 8))
+        q[:, 0] = vp
+        np.multiply(vp[:, None], p.v, out=q[:, 1:4])
+        if not explicit_drag:
+            q[:, 4] = K
+        np.multiply(K[:, None], p.v - at_p.U if explicit_drag else p.v, out=q[:, -3:])
+        q[:, -3:] += correction
+        q[:, -3:] -= to_fluid
+        c = self.avg.deposit(W, q)
         eps_s, Fexp = c[:, 0], c[:, -3:]
         # Us is volume-weighted (continuity needs eps_s Us); the implicit drag source needs
         # sum(K v), so the difference goes into Fexp.

@@ -151,3 +151,22 @@ def scatter(cols, vals, q, ncells):
             for j in range(k):
                 out[c, j] += w * q[i, j]
     return out
+
+
+@njit(cache=True)
+def interval_drag(x, x0, box, periodic, dt, K, u, v, u_adj, explicit_to_fluid):
+    """Coupler.close_interval's per-grain loop: with v_mean = (x - x0)/dt (minimum image
+    along periodic axes), felt = K (u - v_mean) + explicit_to_fluid (what each grain
+    received over the interval) and K (v_mean - v + u_adj - u) (what the fluid is owed)."""
+    n = x.shape[0]
+    felt = np.empty((n, 3))
+    owed = np.empty((n, 3))
+    for i in range(n):
+        for a in range(3):
+            dx = x[i, a] - x0[i, a]
+            if periodic[a]:
+                dx -= box[a] * np.round(dx / box[a])
+            vm = dx / dt
+            felt[i, a] = K[i] * (u[i, a] - vm) + explicit_to_fluid[i, a]
+            owed[i, a] = K[i] * (vm - v[i, a] + u_adj[i, a] - u[i, a])
+    return felt, owed
