@@ -63,29 +63,31 @@ def table2_row(case_name: str) -> tuple[str, dict | None]:
 
 
 # ---------------------------------------------------------------- time windows, qp
-def steady_mask(t: np.ndarray, t_start: float | None = None) -> np.ndarray:
-    """Records of the steady part: t >= t_start, by default the second half of the record."""
+def steady_mask(t: np.ndarray, t_start: float | None = None, t_end: float | None = None) -> np.ndarray:
+    """Records of the steady part: t_start <= t <= t_end, by default the second half of the
+    record (t_end: a window that leaves out what follows, e.g. a burst of a transitional flow)."""
     t = np.asarray(t, dtype=float)
     if t_start is None:
         t_start = t[0] + 0.5 * (t[-1] - t[0])
-    mask = t >= t_start
+    mask = (t >= t_start) & (t <= (np.inf if t_end is None else t_end))
     if not mask.any():
-        raise ValueError(f"no record at or after t_start = {t_start} (record ends at {t[-1]})")
+        raise ValueError(f"no record in the window {t_start}..{t_end} (record {t[0]}..{t[-1]})")
     return mask
 
 
-def steady_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None) -> tuple[float, float]:
+def steady_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None,
+                 t_end: float | None = None) -> tuple[float, float]:
     """(mean, standard deviation) of a time series over its steady part."""
-    s = np.asarray(series, dtype=float)[steady_mask(t, t_start)]
+    s = np.asarray(series, dtype=float)[steady_mask(t, t_start, t_end)]
     return float(s.mean()), float(s.std())
 
 
 def block_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None,
-                n_blocks: int = 5) -> tuple[float, float, np.ndarray]:
+                n_blocks: int = 5, t_end: float | None = None) -> tuple[float, float, np.ndarray]:
     """(mean, standard error, block means) of a series over its steady part, cut into
     n_blocks consecutive blocks of equal length; the error is std(block means)/sqrt(n - 1),
     which holds while a block is longer than the series' correlation time."""
-    s = np.asarray(series, dtype=float)[steady_mask(t, t_start)]
+    s = np.asarray(series, dtype=float)[steady_mask(t, t_start, t_end)]
     blocks = np.array([b.mean() for b in np.array_split(s, n_blocks) if b.size])
     err = float(blocks.std(ddof=0) / math.sqrt(max(blocks.size - 1, 1)))
     return float(s.mean()), err, blocks
@@ -264,29 +266,31 @@ def read_case(run_dir: Path) -> dict:
             "rho_f": f["rho"], "nu": f["nu"], "g": g}
 
 
-def read_particles(path: Path, t_start: float | None = None) -> dict:
+def read_particles(path: Path, t_start: float | None = None, t_end: float | None = None) -> dict:
     """particles.h5: time and up,x of the mobile grains for every record (for qp(t)); x, v
     of the steady records; radius; the mobile mask (type != FROZEN_TYPE)."""
     with h5py.File(path) as h5:
         t = h5["time"][:]
-        idx = np.nonzero(steady_mask(t, t_start))[0]
+        idx = np.nonzero(steady_mask(t, t_start, t_end))[0]
         steady = slice(idx[0], idx[-1] + 1)
         mobile = h5["type"][:] != FROZEN_TYPE
         return {"time": t, "vx_mobile": h5["v"][:, :, 0][:, mobile], "x": h5["x"][steady],
                 "v": h5["v"][steady], "radius": h5["radius"][:], "mobile": mobile}
 
 
-def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float | None = None) -> dict:
+def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float | None = None,
+                  t_end: float | None = None) -> dict:
     """Every Case 1 quantity of one run folder: arrays (series, profiles) and scalars (SI).
     bin_width: slab thickness of the particle profiles, default dp/10."""
     run_dir = Path(run_dir)
     c = read_case(run_dir)
     dp, lx, ly, lz, nu = c["dp"], c["lx"], c["ly"], c["lz"], c["nu"]
-    p = read_particles(run_dir / "output" / "particles.h5", t_start)
+    p = read_particles(run_dir / "output" / "particles.h5", t_start, t_end)
     t, r, mob = p["time"], p["radius"], p["mobile"]
     qp = sediment_flux(p["vx_mobile"], dp, lx, lz)
-    qp_mean, qp_std = steady_stats(t, qp, t_start)
-    _, qp_err, qp_blocks = block_stats(t, qp, t_start)
+    window = steady_mask(t, t_start, t_end)
+    qp_mean, qp_std = steady_stats(t, qp, t_start, t_end)
+    _, qp_err, qp_blocks = block_stats(t, qp, t_start, t_end=t_end)
 
     nb = max(1, int(round(ly / (bin_width or dp / 10))))
     edges = np.linspace(0.0, ly, nb + 1)
@@ -299,7 +303,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
 
     with h5py.File(run_dir / "output" / "fluid.h5") as h5:
         tf, y_f, y_edges = h5["time"][:], h5["y"][:], h5["y_edges"][:]
-        sel = steady_mask(tf, t_start)
+        sel = steady_mask(tf, t_start, t_end)
         eps_f, ux = h5["eps_s"][:][sel].mean(axis=0), h5["Ux"][:][sel].mean(axis=0)
         drag = h5["drag_x"][:][sel].mean(axis=0) if "drag_x" in h5 else np.full_like(ux, np.nan)
     qf = fluid_flow_rate(y_edges, eps_f, ux)
@@ -319,7 +323,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
         "y_fluid": y_f, "Ux": ux, "eps_s_fluid": eps_f, "drag_x": drag,
         "scalars": {
             "dp": dp, "Lx": lx, "Ly": ly, "Lz": lz, "nu": nu, "Ga": ga,
-            "t_start": float(t[steady_mask(t, t_start)][0]), "t_end": float(t[-1]),
+            "t_start": float(t[window][0]), "t_end": float(t[window][-1]), "t_record_end": float(t[-1]),
             "qp_mean": qp_mean, "qp_std": qp_std, "qp_err": qp_err,
             "qp_drift": float((qp_blocks[-1] - qp_blocks[0]) / qp_mean) if qp_mean else 0.0,
             "hm_err": float(np.std(hm_blocks) / math.sqrt(max(len(hm_blocks) - 1, 1))),
@@ -343,7 +347,7 @@ def metrics_from_analysis(a: dict, row: dict | None) -> dict:
     qvd = s["q_visc_D"]
     out = {
         **({"phi_pois": metric(phi, row["phi_pois"], 0.25, "-", report_only=True)} if row else {}),
-        "simulated_time": metric(s["t_end"], 3.0, 0.01, "s",
+        "simulated_time": metric(s["t_record_end"], 3.0, 0.01, "s",
                                  reference_source="Sun & Xiao (2016) / SediFoam BL24 endTime"),
         "qp_over_qviscD": metric(s["qp_mean"] / qvd, float(qp_regression(phi)), 0.25, "-",
                                  std=s["qp_std"] / qvd, stderr=s["qp_err"] / qvd,
@@ -366,9 +370,10 @@ def metrics_from_analysis(a: dict, row: dict | None) -> dict:
     return out
 
 
-def case1_metrics(run_dir: Path, reference_row: dict, t_start: float | None = None) -> dict:
+def case1_metrics(run_dir: Path, reference_row: dict, t_start: float | None = None,
+                  t_end: float | None = None) -> dict:
     """Metrics of one Case 1 run against its Table 2 row (see `metrics_from_analysis`)."""
-    return metrics_from_analysis(analyse_case1(run_dir, t_start), reference_row)
+    return metrics_from_analysis(analyse_case1(run_dir, t_start, t_end=t_end), reference_row)
 
 
 # ---------------------------------------------------------------- files
@@ -399,13 +404,13 @@ def read_series(path: Path) -> dict:
 
 
 def write_case1(run_dir: Path, out_dir: Path, case_name: str | None = None,
-                t_start: float | None = None) -> dict:
+                t_start: float | None = None, t_end: float | None = None) -> dict:
     """Analyse runs/<case>/ and write out_dir/metrics.json and out_dir/series.h5.
     case_name (default: the run folder's name) picks the Table 2 row, e.g. 'case1a_smoke' -> 1a."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     case_name = case_name or run_dir.name
     key, row = table2_row(case_name)
-    a = analyse_case1(run_dir, t_start)
+    a = analyse_case1(run_dir, t_start, t_end=t_end)
     m = metrics_from_analysis(a, row)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_series(out_dir / "series.h5", a, case_name, key)

@@ -92,7 +92,7 @@ def _run(a):
 
 def _case1(a):
     from sedflow.analysis.case1 import write_case1
-    write_case1(Path(a.run_dir), Path(a.out_dir), Path(a.run_dir).name)
+    write_case1(Path(a.run_dir), Path(a.out_dir), Path(a.run_dir).name, a.t_start, a.t_end)
     print((Path(a.out_dir) / "metrics.json").read_text())
 
 
@@ -186,7 +186,9 @@ def main(argv=None) -> int:
             p.add_argument("--kind", choices=kinds, default=kinds[0])
         p.set_defaults(func=func)
         return p
-    analysis("case1-metrics", "Case 1 analyses: metrics.json and series.h5", _case1)
+    c1 = analysis("case1-metrics", "Case 1 analyses: metrics.json and series.h5", _case1)
+    c1.add_argument("--t-start", type=float, help="start of the statistics window, s (default: half the record)")
+    c1.add_argument("--t-end", type=float, help="end of the statistics window, s (default: the record's end)")
     analysis("dune-metrics", "bed forms: h(x, t), height, wavelength, migration", _dunes,
              ["small_dune", "vortex_dune"]).add_argument(
         "--reduced", action="store_true", help="a reduced (laptop) run: metrics reported, not held against Table 3")

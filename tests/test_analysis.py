@@ -78,11 +78,16 @@ def test_steady_mask_default_second_half_and_start():
     assert c1.steady_mask(t, 8.0).sum() == 3
     with pytest.raises(ValueError):
         c1.steady_mask(t, 11.0)
+    assert np.flatnonzero(c1.steady_mask(t, 2.0, 5.0)).tolist() == [2, 3, 4, 5]
 
 
 def test_steady_stats():
     t = np.arange(4.0)
     assert c1.steady_stats(t, [9, 9, 1, 3]) == (2.0, 1.0)
+    # a window that ends before a burst: records 0-2 only
+    assert c1.steady_stats(t, [1, 3, 2, 50], 0.0, 2.0) == (2.0, pytest.approx(math.sqrt(2 / 3)))
+    mean, _, blocks = c1.block_stats(t, [1, 3, 2, 50], 0.0, n_blocks=3, t_end=2.0)
+    assert mean == 2.0 and blocks.tolist() == [1.0, 3.0, 2.0]
 
 
 def test_sediment_flux_units_and_value():
