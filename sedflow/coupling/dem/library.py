@@ -241,7 +241,7 @@ class LibraryTransport(DEMTransport):
         if not (p and pk):
             raise self.error("lammps_extract_fix('dragforce' / 'Ksl') returned NULL")
         f, k = self._as_array(p, n, 3), self._as_array(pk, n, 0)
-        if rows[0].size == n and own.all():   # every local atom listed (one rank): no mask
+        if own.all():            # every local atom listed (the usual case): no mask
             f[:] = forces[row]
             k[:] = drag[row]
             return
