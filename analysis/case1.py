@@ -10,6 +10,7 @@ standard errors come from 5 block averages of that window (`block_stats`), and q
 What is measured from a run folder runs/<case>/ (see `analyse_case1`):
 - qp(t), Eq. 9: particle volume flux per unit width, m^2/s;
 - <eps_s>(y) from the particles (exact sphere-slab volumes), hb, hf = Ly - hb, eps_bed (Eq. 8);
+  hb also from the averaged eps_s field (the paper's definition; bandwidth-dependent, reported);
 - qf, Re_bulk (Eq. 6) and Phi_Pois (Eq. 7) from output/fluid.h5;
 - the mobile layer thickness hm and the velocity-profile scales Um_f and h*.
 """
@@ -307,6 +308,8 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
         eps_f, ux = h5["eps_s"][:][sel].mean(axis=0), h5["Ux"][:][sel].mean(axis=0)
         drag = h5["drag_x"][:][sel].mean(axis=0) if "drag_x" in h5 else np.full_like(ux, np.nan)
     qf = fluid_flow_rate(y_edges, eps_f, ux)
+    # the paper's own hb: <eps_s> = 0.10 of the averaged (smoothed) field the fluid sees
+    hb_field = bed_height(y_f, eps_f)
     um, y_max = velocity_maximum(y_f, ux)
     ga = galileo(dp, c["rho_p"], c["rho_f"], nu, c["g"])
     eps_moving = moving_fraction_profile(p["x"][:, mob], p["v"][:, mob], r[mob], edges, lx, lz,
@@ -330,6 +333,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
             "drag_clear_fluid_fraction": clear_fluid_drag_fraction(y_edges, drag, yc, eps),
             "hb": hb, "hf": hf, "eps_bed": eps_bed,
             "hb_excess": bed_top_excess(hb, r, lx, lz, eps_bed),
+            "hb_eps_field": hb_field, "hf_eps_field": ly - hb_field,
             "qf": qf, "re_bulk": re_bulk, "phi_pois": shields_poiseuille(re_bulk, ga, dp, hf),
             "q_visc_D": q_visc_d(ga, nu), "q_visc_h": q_visc_h(ga, nu, dp, hf),
             "Um_f": um, "h_star": ly - y_max, "hm": hm,
@@ -359,6 +363,11 @@ def metrics_from_analysis(a: dict, row: dict | None) -> dict:
         "eps_bed_abs": metric(s["eps_bed"], row["eps_bed"] if row else 0.60, 0.03, "-", absolute=True,
                               **({} if row else {"report_only": True})),
         **({"hf_over_dp": metric(s["hf"] / dp, row["hf_over_dp"], 0.05, "-"),
+            # hb where the smoothed field (the paper's eps_s) is 0.10: it depends on the
+            # averaging bandwidth, so it is reported, not held to Table 2
+            "hf_over_dp_eps_field": metric(
+                s["hf_eps_field"] / dp, row["hf_over_dp"], 0.05, "-", report_only=True,
+                reference_source="Table 2, hb from the averaged eps_s field (the paper's §4.1)"),
             "re_bulk": metric(s["re_bulk"], row["Re"], 0.1, "-")} if row else {}),
         "h_star_over_hf_abs": metric(s["h_star"] / s["hf"], 0.6, 0.1, "-", absolute=True,
                                      reference_source="Fig. 5d: 0.5-0.7"),

@@ -194,6 +194,10 @@ def test_analyse_case1_on_a_synthetic_run(tmp_path):
     assert s["hb"] == pytest.approx(known["hb"], abs=0.02 * DP)
     assert s["hf"] == pytest.approx(known["ly"] - known["hb"], abs=0.02 * DP)
     assert s["eps_bed"] == pytest.approx(math.pi / 6)
+    # the field's 0.5 | 0 step at 10 dp, cells 0.05 dp: 0.10 is 0.8 of the way from the
+    # centre below (10 dp - 0.025 dp) to the one above, at 10 dp + 0.015 dp
+    assert s["hb_eps_field"] == pytest.approx(10.015 * DP, rel=1e-9)
+    assert s["hf_eps_field"] == pytest.approx(known["ly"] - 10.015 * DP, rel=1e-9)
     assert s["qf"] == pytest.approx(known["qf"], rel=1e-4)
     assert s["re_bulk"] == pytest.approx(known["qf"] / NU, rel=1e-4)
     assert s["Um_f"] == pytest.approx(known["um"], rel=1e-4)
@@ -217,6 +221,7 @@ def test_write_case1_files_and_metric_shape(tmp_path):
     assert m["qp_over_qviscD"]["reference"] == pytest.approx(1.66 * phi ** 3.08)
     assert m["hm_over_dp"]["reference"] == pytest.approx(38.01 * phi ** 2.03)
     assert m["eps_bed_abs"]["reference"] == 0.62 and m["re_bulk"]["reference"] == 375
+    assert m["hf_over_dp_eps_field"]["report_only"] and m["hf_over_dp_eps_field"]["reference"] == 15.0
     assert m["eps_bed_abs"]["pass"] is (abs(math.pi / 6 - 0.62) <= 0.03)
     s = c1.read_series(out / "series.h5")
     assert s["case"] == "case1a_test" and s["table2"] == "1a"
