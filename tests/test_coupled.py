@@ -261,6 +261,26 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
         np.testing.assert_allclose(b["x"][-1], a["x"][-1], rtol=0, atol=1e-12)
 
 
+def test_start_time_is_the_name_of_the_checkpoints_folder(tmp_path):
+    """Late in a run OpenFOAM names its folders to 16 digits; the solver reports the
+    checkpoint's time to 12, and OpenFOAM finds the folder only by its name (Case 1d,
+    extended past 3 s from its checkpoint at 2.92644412559 s: "cannot find file
+    2.926444126/p")."""
+    from sedflow.coupling.fluid import set_start_time
+    import foamlib
+    (tmp_path / "system").mkdir()
+    (tmp_path / "system" / "controlDict").write_text(
+        "FoamFile { version 2.0; format ascii; class dictionary; object controlDict; }\n"
+        "startFrom latestTime;\nstartTime 0;\n")
+    for name in ("0", "2.900020056576569", "2.926444125592975", "3.000035588163094"):
+        (tmp_path / name).mkdir()
+    set_start_time(tmp_path, 2.92644412559)
+    cd = foamlib.FoamFile(tmp_path / "system" / "controlDict")
+    assert cd["startFrom"] == "startTime" and repr(cd["startTime"]) == "2.926444125592975"
+    with pytest.raises(SolverError, match="2.95"):
+        set_start_time(tmp_path, 2.95)              # its folder gone: said before OpenFOAM starts
+
+
 def test_a_run_folder_rendered_for_another_setup_starts_fresh(tmp_path):
     """Snakemake re-renders a run folder when its catalogue entry changes; the checkpoint
     of the old setup must not be resumed under the new one (it was: a Case 1 run at 10

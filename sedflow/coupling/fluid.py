@@ -81,9 +81,22 @@ def written_times(case_dir: Path) -> list[Path]:
 
 
 def set_start_time(case_dir: Path, t: float) -> None:
-    """Start OpenFOAM from the fields written at time t (a checkpoint)."""
+    """Start OpenFOAM from the fields written at time t (a checkpoint).
+
+    The solver reports t to 12 digits, but names its folders to as many as it needs to
+    tell them apart (16 late in a run): OpenFOAM finds its start folder only by the
+    name, so startTime is the name of the folder written at t."""
     import foamlib
-    cd = foamlib.FoamFile(Path(case_dir) / "system" / "controlDict")
+    case_dir = Path(case_dir)
+    if t:
+        root = case_dir / "processor0" if (case_dir / "processor0").is_dir() else case_dir
+        match = [d for d in written_times(root) if abs(float(d.name) - t) <= 1e-9 * max(1.0, abs(t))]
+        if not match:
+            raise SolverError(f"no fields written at t = {t!r} s in {root} to start OpenFOAM from "
+                              f"(the checkpoint's time folder is gone); start again with "
+                              f"`sedflow run --fresh`")
+        t = float(match[0].name)
+    cd = foamlib.FoamFile(case_dir / "system" / "controlDict")
     cd["startFrom"] = "startTime"
     cd["startTime"] = t
 
