@@ -88,10 +88,17 @@ def block_stats(t: np.ndarray, series: np.ndarray, t_start: float | None = None,
     """(mean, standard error, block means) of a series over its steady part, cut into
     n_blocks consecutive blocks of equal length; the error is std(block means)/sqrt(n - 1),
     which holds while a block is longer than the series' correlation time."""
-    s = np.asarray(series, dtype=float)[steady_mask(t, t_start, t_end)]
-    blocks = np.array([b.mean() for b in np.array_split(s, n_blocks) if b.size])
+    s = np.asarray(series, dtype=float)
+    idx = block_indices(t, t_start, t_end, n_blocks)
+    blocks = np.array([s[i].mean() for i in idx])
     err = float(blocks.std(ddof=0) / math.sqrt(max(blocks.size - 1, 1)))
-    return float(s.mean()), err, blocks
+    return float(s[np.concatenate(idx)].mean()), err, blocks
+
+
+def block_indices(t: np.ndarray, t_start: float | None = None, t_end: float | None = None,
+                  n_blocks: int = 5) -> list[np.ndarray]:
+    """The record indices of each of block_stats' blocks (the steady window cut in n)."""
+    return [b for b in np.array_split(np.nonzero(steady_mask(t, t_start, t_end))[0], n_blocks) if b.size]
 
 
 def sediment_flux(vx: np.ndarray, dp: float, lx: float, lz: float) -> np.ndarray:

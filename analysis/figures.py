@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from sedflow.analysis.case1 import (TABLE2, hm_regression, qp_regression, read_series,  # noqa: E402
-                                    steady_mask)
+                                    block_indices)
 
 # name -> (caption, what it compares with); the report uses the same text
 FIGURES = {
@@ -170,8 +170,8 @@ def fig_qp_time(cases, out_dir: Path) -> Path:
         t, q = c["time"], c["qp"] / s["q_visc_D"]
         ax.plot(t, q, lw=0.5)
         ax.axvspan(s["t_start"], s.get("t_end", t[-1]), color="0.9")
-        edges = np.array_split(np.nonzero(steady_mask(t, s["t_start"], s.get("t_end")))[0], 5)
-        ax.plot([t[e].mean() for e in edges], [q[e].mean() for e in edges], "ko", ms=3)
+        blocks = block_indices(t, s["t_start"], s.get("t_end"))
+        ax.plot([t[b].mean() for b in blocks], [q[b].mean() for b in blocks], "ko", ms=3)
         ax.axhline(float(qp_regression(s["phi_pois"])), ls="--", color="k", lw=0.8)
         ax.set_title(c["name"], fontsize=9)
         ax.set_xlabel("t (s)")
