@@ -252,7 +252,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     assert sorted(d.name for d in ckpt.glob("k*[0-9]")) == ["k100", "k200"]    # whole ones only
     timing = run_case(run)                     # resumes
     assert timing["resumed_at"] == 200 and timing["exchanges"] == 200
-    assert sorted(d.name for d in ckpt.glob("k*[0-9]")) == ["k200", "k300"]    # the last two kept
+    assert sorted(d.name for d in ckpt.glob("k*[0-9]")) == ["k300", "k400"]    # the last two kept, the end's too
     with h5py.File(whole / "output/particles.h5") as a, h5py.File(run / "output/particles.h5") as b:
         assert (np.diff(b["exchange"][:]) == 1).all() and b["exchange"][-1] == a["exchange"][-1]
         assert b["momentum/fluid"].shape == a["momentum/fluid"].shape
@@ -291,7 +291,7 @@ def test_a_run_folder_rendered_for_another_setup_starts_fresh(tmp_path):
     assert run_case(run)["resumed_at"] == 0
     longer = dict(over, coupling={"end_time": 0.03})
     prepare(tmp_path, "cloud", "run", **longer)
-    assert run_case(run)["resumed_at"] == 100           # the same setup, run further
+    assert run_case(run)["resumed_at"] == 200           # the same setup, run further from its end
     other = dict(longer, contact={"friction": 0.2})
     prepare(tmp_path, "cloud", "run", **other)
     timing = run_case(run)
@@ -417,8 +417,8 @@ def test_parallel_run_resumes_from_its_checkpoint(tmp_path):
     run_case(run)
     case = run / "case.yaml"
     case.write_text(case.read_text().replace("end_time: 0.02", "end_time: 0.03"))
-    timing = run_case(run)                      # longer: resumes at exchange 100, on 2 ranks
-    assert timing["resumed_at"] == 100 and timing["exchanges"] == 200
+    timing = run_case(run)                      # longer: resumes at its end, exchange 200, on 2 ranks
+    assert timing["resumed_at"] == 200 and timing["exchanges"] == 100
     assert "nProcs : 2" in (run / "fluid" / "log.sedflowFoam").read_text()
     assert "on 2 procs" in (run / "dem" / "log.liggghts").read_text()
     with h5py.File(whole / "output/particles.h5") as a, h5py.File(run / "output/particles.h5") as b:
@@ -475,14 +475,14 @@ def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
     script = nudged / "dem" / "in.liggghts"
     script.write_text(script.read_text() + "\ngroup nudge id 1\ndisplace_atoms nudge move 1e-12 0 0 units box\n")
     run_case(nudged)
-    resumed = prepare(tmp_path, "cloud", "resumed", **{**over, "coupling": {"end_time": 0.0201}})
-    run_case(resumed)                                  # checkpoints at 100 and 200
+    resumed = prepare(tmp_path, "cloud", "resumed", **{**over, "coupling": {"end_time": 0.02}})
+    run_case(resumed)                                  # checkpoints at 100 and 200 (its end)
     case = resumed / "case.yaml"
-    case.write_text(case.read_text().replace("end_time: 0.0201", "end_time: 0.0301"))
+    case.write_text(case.read_text().replace("end_time: 0.02", "end_time: 0.03"))
     assert run_case(resumed)["resumed_at"] == 200      # and a checkpoint at 300
-    case.write_text(case.read_text().replace("end_time: 0.0301", "end_time: 0.04"))
+    case.write_text(case.read_text().replace("end_time: 0.03", "end_time: 0.04"))
     assert run_case(resumed)["resumed_at"] == 300      # a resumed run resumes again
-    drive = next((resumed / "fluid").glob("0.02*/uniform/momentumSourceProperties")).read_text()
+    drive = next((resumed / "fluid").glob("0.03*/uniform/momentumSourceProperties")).read_text()
     assert "gradient" in drive
     with h5py.File(whole / "output/particles.h5") as a, h5py.File(nudged / "output/particles.h5") as b, \
             h5py.File(resumed / "output/particles.h5") as c:

@@ -12,8 +12,8 @@ Each exchange k (interval dt_x = N DEM steps = M CFD steps), as in the paper's a
      explicit forces, handed to LIGGGHTS for the next interval.
 The momentum the fluid receives for each interval is exactly minus what the grains
 receive (recorded in output/particles.h5, momentum/*). The loop runs in a child process
-that `run_case` supervises; every `output.checkpoint_interval` exchanges it checkpoints,
-and a run that finds a checkpoint resumes from it.
+that `run_case` supervises; every `output.checkpoint_interval` exchanges and at its end it
+checkpoints, and a run that finds a checkpoint resumes from it.
 """
 from __future__ import annotations
 
@@ -321,7 +321,7 @@ def _couple(run_dir: Path, transport: str | None = None, fresh: bool = False, co
             rec.write(k, p, forces, balance)
             frec.write(k, p.time, coupler.eps_s, flow, fields)
             vtk.write(k, p, flow, coupler.eps_s)
-            if every and k % every == 0 and k < n_x:
+            if every and (k % every == 0 or k == n_x):    # the end too: a longer run goes on from it
                 heartbeat.beat(cfg.coupling.timeout + 60, force=True)
                 fluid_time = fluid.checkpoint(flow.drive)
                 ckpt.save(k, fluid_time, dem, coupler, {**rec.rows(), **frec.rows()})
