@@ -1,7 +1,8 @@
 """`sedflow settle RUN`: the initial bed (paper §4.1): grains fall from random positions
 under gravity, with collisions and no fluid, in LIGGGHTS on its own, until every grain
 is slower than `placement.settle_speed`; the lowest `frozen_layers` diameters become the
-rough fixed bottom (type 3). Writes dem/bed.data, which dem/in.liggghts reads."""
+rough fixed bottom (type 3). Writes dem/bed.data, which dem/in.liggghts reads, and
+dem/bed.json (steps, grains, the bed's packing eps_bed and its height hb)."""
 from __future__ import annotations
 
 import json
@@ -14,6 +15,17 @@ from sedflow.config import load_case
 from sedflow.coupling.dem import make_transport
 
 CHUNK = 2000    # DEM steps between checks
+
+
+def packing(y: np.ndarray, r: np.ndarray, dp: float, size) -> dict:
+    """The bed's solid fraction (Eq. 8, 3-6 dp) and hb (<eps_s> = 0.10) of the exact
+    spheres: the packing the settling gave, which the flowing bed keeps."""
+    from sedflow.analysis.case1 import bed_height, bed_solid_fraction, solid_fraction_profile
+    lx, ly, lz = size
+    edges = np.linspace(0.0, ly, int(round(ly / (dp / 10))) + 1)
+    eps = solid_fraction_profile(y, r, edges, lx, lz)
+    return {"eps_bed": bed_solid_fraction(y, r, dp, lx, lz),
+            "hb": bed_height(0.5 * (edges[1:] + edges[:-1]), eps)}
 
 
 def settle(run_dir: Path) -> dict:
@@ -44,6 +56,7 @@ def settle(run_dir: Path) -> dict:
     write_data(dem_dir / "bed.data", cfg.domain.size, st.x, 2 * st.radius,
                np.full(st.ids.size, p.density), types)
     info = {"steps": steps, "grains": int(st.ids.size), "frozen": int((types == FROZEN).sum()),
-            "max_speed": vmax, "bed_top": float(np.percentile(st.x[:, 1] + st.radius, 99))}
+            "max_speed": vmax, "bed_top": float(np.percentile(st.x[:, 1] + st.radius, 99)),
+            **packing(st.x[:, 1], st.radius, p.diameter, cfg.domain.size)}
     (dem_dir / "bed.json").write_text(json.dumps(info, indent=2))
     return info

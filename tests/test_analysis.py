@@ -350,3 +350,17 @@ def test_reduced_runs_are_labelled_and_not_counted(tmp_path):
     assert [(r["case"], r["metric"]) for r in shortfalls(rows)] == [("case1d", "hf_over_dp")]
     html = make_report(res, tmp_path / "r.html", runs_dir=tmp_path).read_text()
     assert "Reduced runs:</b> case1b" in html and "case1b <i>(reduced)</i>" in html
+
+
+def test_settled_bed_packing_of_a_cubic_lattice():
+    """sedflow settle's bed.json: spheres on a cubic lattice of spacing dp fill pi/6 of any
+    whole number of layers (Eq. 8 over 3-6 dp), and the top layer (centres at 7.5 dp) holds
+    <eps_s> = 0.10 where pi (r^2 - u^2) / dp^2 = 0.1: u = sqrt(0.25 - 0.1/pi) dp = 0.4671 dp,
+    hb = 7.967 dp (to the profile's dp/10 slabs)."""
+    from sedflow.settle import packing
+    dp = 1e-3
+    g = (np.arange(4) + 0.5) * dp
+    _, y, _ = np.meshgrid(g, (np.arange(8) + 0.5) * dp, g, indexing="ij")
+    p = packing(y.ravel(), np.full(y.size, dp / 2), dp, (4 * dp, 20 * dp, 4 * dp))
+    assert p["eps_bed"] == pytest.approx(np.pi / 6, rel=1e-9)
+    assert p["hb"] / dp == pytest.approx(7.5 + np.sqrt(0.25 - 0.1 / np.pi), abs=0.02)
