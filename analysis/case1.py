@@ -147,6 +147,11 @@ def crossing_height(y: np.ndarray, profile: np.ndarray, level: float) -> float:
     return float(y[k] + (level - p[k]) * (y[k + 1] - y[k]) / (p[k + 1] - p[k]))
 
 
+def slab_edges(ly: float, width: float) -> np.ndarray:
+    """Edges of the horizontal slabs of the solid-fraction profiles over 0..ly, about width thick."""
+    return np.linspace(0.0, ly, max(1, int(round(ly / width))) + 1)
+
+
 def bed_height(y: np.ndarray, eps_s: np.ndarray, level: float = 0.10) -> float:
     """hb: the (topmost) height where <eps_s> = 0.10 (Sun & Xiao 2016 §4.1); hf = Ly - hb."""
     return crossing_height(y, eps_s, level)
@@ -300,8 +305,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
     qp_mean, qp_std = steady_stats(t, qp, t_start, t_end)
     _, qp_err, qp_blocks = block_stats(t, qp, t_start, t_end=t_end)
 
-    nb = max(1, int(round(ly / (bin_width or dp / 10))))
-    edges = np.linspace(0.0, ly, nb + 1)
+    edges = slab_edges(ly, bin_width or dp / 10)
     yc = 0.5 * (edges[1:] + edges[:-1])
     heights = p["x"][:, :, 1]           # all grains, frozen ones too: they are bed
     eps = np.mean([solid_fraction_profile(yk, r, edges, lx, lz) for yk in heights], axis=0)

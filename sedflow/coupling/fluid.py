@@ -80,6 +80,11 @@ def written_times(case_dir: Path) -> list[Path]:
     return sorted((p for p in Path(case_dir).iterdir() if p.is_dir() and t(p) not in (None, 0.0)), key=t)
 
 
+def written_at(case_dir: Path, t: float) -> list[Path]:
+    """The time folder of case_dir written at time t > 0 (its name may have more digits)."""
+    return [d for d in written_times(case_dir) if abs(float(d.name) - t) <= 1e-9 * max(1.0, abs(t))]
+
+
 def set_start_time(case_dir: Path, t: float) -> None:
     """Start OpenFOAM from the fields written at time t (a checkpoint).
 
@@ -90,7 +95,7 @@ def set_start_time(case_dir: Path, t: float) -> None:
     case_dir = Path(case_dir)
     if t:
         root = case_dir / "processor0" if (case_dir / "processor0").is_dir() else case_dir
-        match = [d for d in written_times(root) if abs(float(d.name) - t) <= 1e-9 * max(1.0, abs(t))]
+        match = written_at(root, t)
         if not match:
             raise SolverError(f"no fields written at t = {t!r} s in {root} to start OpenFOAM from "
                               f"(the checkpoint's time folder is gone); start again with "
@@ -170,15 +175,7 @@ class FluidSolver:
     def time_dirs(self, t: float) -> list[Path]:
         """The folders of the fields written at time t (one per processor when parallel)."""
         roots = sorted(self.case_dir.glob("processor*")) if self.ranks > 1 else [self.case_dir]
-        out = []
-        for root in roots:
-            for d in root.iterdir():
-                try:
-                    if d.is_dir() and abs(float(d.name) - t) <= 1e-9 * max(1.0, abs(t)):
-                        out.append(d)
-                except ValueError:
-                    pass
-        return out
+        return [d for root in roots for d in written_at(root, t)]
 
     def remove_fields(self, t: float, write_interval: float) -> None:
         """Drop the fields of a pruned checkpoint at time t, unless t is a regular write."""
