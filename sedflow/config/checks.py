@@ -82,6 +82,10 @@ def _check_models(cfg) -> None:
     if c.model == "B" and "pressure_gradient" in c.forces:
         raise ValueError("coupling.forces: model B already contains the pressure gradient in "
                          "its drag; remove 'pressure_gradient' or use coupling.model: A")
+    if c.driving_gradient == "eps_f" and (c.model != "A" or cfg.fluid.mean_velocity is None):
+        raise ValueError("coupling.driving_gradient: eps_f weights meanVelocityForce's gradient "
+                         "as model A weights grad p; it needs coupling.model: A and a "
+                         "fluid.mean_velocity, else set it to uniform")
     if "added_mass" in c.forces and forces.AddedMass.CADD * cfg.fluid.rho >= cfg.particles.density:
         raise ValueError("coupling.forces: added_mass is explicit and unstable when "
                          "0.5 rho_f >= rho_p (light particles); remove it for this case")

@@ -261,6 +261,11 @@ class Coupling(_Strict):
     # implicit: the fluid carries Ksl (Us - U) with its new U; explicit: the fluid gets
     # the grains' drag K (v - u) of the last flow as a smoothed force, Ksl = 0 (SediFoam)
     fluid_drag: Literal["implicit", "explicit"] = "implicit"
+    # where meanVelocityForce's driving gradient G acts: uniform, on the fluid of every cell
+    # (what the fvOption does; model B's -grad p on the fluid); eps_f: eps_f G on the
+    # fluid and nothing on the grains (lammpsFoam's UEqns.H, model A's eps_f grad p on the
+    # fluid), applied as the extra force -rho (1 - eps_f) G with the G of the last exchange
+    driving_gradient: Literal["uniform", "eps_f"] = "uniform"
     eps_s_max: float = Field(0.65, gt=0, lt=1, description="cap on the solid fraction seen by the fluid")
     timeout: float = Field(600.0, gt=0, description="seconds either solver may take for one exchange")
 

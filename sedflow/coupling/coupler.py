@@ -3,6 +3,7 @@ forces on the grains (steps 4-5), and the momentum books between the two."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from functools import reduce
 from pathlib import Path
 
 import numpy as np
@@ -195,10 +196,18 @@ class Coupler:
         else:
             Ksl = c[:, 4]
             Fexp = Fexp + Ksl[:, None] * (flow.U - Us)
+        # forces on the fluid from outside the exchange (kept out of the momentum books)
+        external = []
         if self.balance_weight:
-            self._external, on_grains = self._weight_balance(p.type != FROZEN, vp, eps_s)
-            Fexp = Fexp + self._external
+            weight, on_grains = self._weight_balance(p.type != FROZEN, vp, eps_s)
+            external.append(weight)
             explicit = explicit + on_grains
+        if self.cfg.coupling.driving_gradient == "eps_f":
+            external.append(self._eps_f_drive(eps_s, flow.drive))
+        self._external = 0.0
+        if external:
+            self._external = reduce(np.add, external)
+            Fexp = Fexp + self._external
         self._u_paired = at_p.U if explicit_drag else None
         self.eps_s = eps_s
         self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
@@ -218,6 +227,15 @@ class Coupler:
         eps_f = 1.0 - np.minimum(eps_s, self.cfg.coupling.eps_s_max)    # as the solver caps it
         G = -weight / ((eps_f * vol).sum() + vp[moving].sum())
         return eps_f[:, None] * G, np.where(moving[:, None], vp[:, None] * G, 0.0)
+
+    def _eps_f_drive(self, eps_s: np.ndarray, G: float) -> np.ndarray:
+        """The force density (N/m^3) that turns meanVelocityForce's uniform driving gradient
+        G (m/s^2, of the last flow) into eps_f G on the fluid: -rho (1 - eps_f) G along the
+        flow, eps_f as the solver caps it. None before the solver has logged a G (nan)."""
+        if G != G:
+            return np.zeros((eps_s.size, 3))
+        eps_s = np.minimum(eps_s, self.cfg.coupling.eps_s_max)
+        return (-self.props.rho * G) * eps_s[:, None] * np.asarray(self.cfg.fluid.flow_direction)
 
     def particle_forces(self, p, flow: FluidState) -> Forces:
         """Steps 4-5: drag toward the new fluid velocity (as configured: the adjoint of
