@@ -1,5 +1,6 @@
 """Case 1's convergence study as one table: per run, what it changed (the fluid drag's
-treatment, DEM steps per exchange, CFD steps per exchange, cells in y) read from the
+treatment, DEM steps per exchange, CFD steps per exchange, cells in y, any model term or
+graded mesh it adds) read from the
 case's own settings, and what it gave (flux, hm/dp, hf/dp, eps_bed over the second half
 of the run, from results/<case>/metrics.json); then each run against its flow's reference
 run (explicit drag, the catalogue's default interval, mesh and CFD step) and the implicit
@@ -24,11 +25,25 @@ QUANTITIES = {"qp_over_qviscD": "qp/qvisc,D", "hm_over_dp": "hm/dp", "hm_over_dp
               "hf_over_dp": "hf/dp", "eps_bed_abs": "εbed"}
 
 
+def _variant(cfg) -> str:
+    """The model terms and mesh the run adds to its scheme ("" for none): forces beyond the
+    scheme's, the driving gradient's weighting, a graded mesh in y."""
+    from sedflow.config.schemes import SCHEMES
+    c = cfg.coupling
+    base = SCHEMES.get(c.scheme, {}).get("forces", c.forces)
+    parts = [f"+{f}" for f in c.forces if f not in base]
+    if c.driving_gradient != "uniform":
+        parts.append(f"driving gradient {c.driving_gradient}")
+    if any(tuple(g) != (1.0, 1.0, 1.0) for g in cfg.domain.grading_y):
+        parts.append("graded y")
+    return ", ".join(parts)
+
+
 def _settings(catalogue: Path, case: str) -> dict:
     cfg = load_case(catalogue, case)
     return {"case": case, "flow": case.split("_")[0].removeprefix("conv"), "drag": cfg.coupling.fluid_drag,
             "dem_steps": cfg.coupling.dem_steps_per_exchange, "cfd_steps": cfg.cfd_steps_per_exchange,
-            "ny": cfg.domain.cells[1], "end_time": cfg.coupling.end_time}
+            "ny": cfg.domain.cells[1], "variant": _variant(cfg), "end_time": cfg.coupling.end_time}
 
 
 def _outcome(results: Path, runs: Path, case: str) -> dict:
@@ -51,13 +66,14 @@ def convergence_rows(catalogue: Path, results: Path, runs: Path, cases: list[str
     """One row per case; `vs_reference` (each quantity over the flow's explicit run at
     the smallest variant key) and `implicit_over_explicit` where both ran."""
     rows = [{**_settings(catalogue, c), **_outcome(results, runs, c)} for c in cases]
-    key = lambda r: (r["flow"], r["dem_steps"], r["cfd_steps"], r["ny"])      # noqa: E731
+    key = lambda r: (r["flow"], r["dem_steps"], r["cfd_steps"], r["ny"], r["variant"])      # noqa: E731
     explicit = {key(r): r for r in rows if r["drag"] == "explicit" and r["status"] == "run"}
     for r in rows:
         if r["status"] != "run":
             continue
+        # the flow's longest interval, one CFD step, coarsest mesh, no added term
         ref = next((e for k, e in sorted(explicit.items(), key=lambda kv: (-kv[0][1], kv[0][2], kv[0][3]))
-                    if k[0] == r["flow"]), None)       # the flow's longest interval, one CFD step, coarsest mesh
+                    if k[0] == r["flow"] and not k[4]), None)
         r["vs_reference"] = _ratios(r, ref)
         if r["drag"] == "implicit" and key(r) in explicit:
             ratio = _ratios(r, explicit[key(r)])
@@ -81,11 +97,12 @@ def _cell(m: dict | None, digits: int = 3) -> str:
 
 
 def markdown(rows: list[dict]) -> str:
-    head = ("| flow | fluid drag | DEM steps / exchange | CFD steps / exchange | Ny | "
+    head = ("| flow | fluid drag | DEM steps / exchange | CFD steps / exchange | Ny | added | "
             + " | ".join(QUANTITIES.values()) + " | flux, hm vs reference | implicit / explicit (flux, hm) |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
-        setting = f"| {r['flow']} | {r['drag']} | {r['dem_steps']} | {r['cfd_steps']} | {r['ny']} |"
+        setting = (f"| {r['flow']} | {r['drag']} | {r['dem_steps']} | {r['cfd_steps']} | {r['ny']} | "
+                   f"{r.get('variant') or '-'} |")
         if r["status"] != "run":
             status = r["status"] + (f": {r['why']}" if "why" in r else "")
             lines.append(f"{setting} {status} |" + " |" * (len(QUANTITIES) + 1))
