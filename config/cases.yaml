@@ -110,12 +110,15 @@ cases:
   conv1b_implicit_ny2: {extends: _conv1b, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 5}, domain: {cells: [16, 200, 4]}}
   conv1d_explicit_ny2: {extends: _conv1d, coupling: {fluid_drag: explicit}, domain: {cells: [16, 200, 4]}}
   conv1d_implicit_ny2: {extends: _conv1d, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 5}, domain: {cells: [16, 200, 4]}}
-  # The paper's remaining model terms on 1b (`snakemake model_terms`), each one change
+  # The paper's remaining model terms on 1b (members of the study), each one change
   # against the 1 s default (conv1b_explicit_n10): added mass (Cadd 0.5, the fluid's DU/Dt
   # and the grain's lagged acceleration), eps_f G for the driving gradient (lammpsFoam's
   # UEqns.H; the default puts G on the fluid of every cell), and the authors' graded mesh
   # (case1a_sedifoam's: 20 cells over 0-8 mm shrinking 10x towards the bed, 40 + 40 above).
-  conv1b_added_mass: {extends: _conv1b, coupling: {forces: [pressure_gradient, buoyancy, lift, added_mass]}}
+  # Added mass with the explicit drag grows an odd-even mode in the bed (blown up at step
+  # 43; the input check refuses it), so it runs beside conv1b_implicit_n5.
+  conv1b_added_mass: {extends: _conv1b, coupling: {forces: [pressure_gradient, buoyancy, lift, added_mass],
+                                                   fluid_drag: implicit, dem_steps_per_exchange: 5}}
   conv1b_eps_f_drive: {extends: _conv1b, coupling: {driving_gradient: eps_f}}
   conv1b_graded: {extends: _conv1b, domain: {grading_y: [[0.5, 0.2, 0.1], [0.25, 0.4, 1.0], [0.25, 0.4, 1.0]]}}
 
