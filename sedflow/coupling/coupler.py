@@ -150,22 +150,22 @@ class Coupler:
             raise DEMError(f"grains were lost: {self.last.x.shape[0]} -> {p.x.shape[0]} (a grain left "
                            f"the domain or the DEM became unstable); LIGGGHTS log: {self.dem_log}")
         d = 2 * p.radius
+        vp = force_models.volume(d)
         W = self.avg.weights(p.x, p.radius)
         at_p = self.sample(W, flow, p)
         K = self.drag.coefficient(force_models.norm(at_p.U - p.v), d, at_p.eps_f,
-                                  self.props.rho, self.props.nu)
+                                  self.props.rho, self.props.nu, vp)
         if self.cfg.coupling.model == "B":
             K = K / at_p.eps_f      # the drag carries the pressure gradient
         explicit = np.zeros_like(p.v)
         to_fluid = np.zeros_like(p.v)
         for f in self.forces:
-            fi = f(d, p.v, at_p, self.props)
+            fi = f(d, p.v, at_p, self.props, vp)
             explicit += fi
             if f.to_fluid:
                 to_fluid += fi
         correction = self.close_interval(p)
         self.books.correction = force_models.total(correction)
-        vp = force_models.volume(d)
         explicit_drag = self.cfg.coupling.fluid_drag == "explicit"
         # The force on the fluid in one deposit (the deposit is linear): the grains' drag
         # momentum K (v - u) against the flow of this exchange, plus what else it is owed

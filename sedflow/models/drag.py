@@ -44,8 +44,8 @@ class DragLaw:
     name = "?"
 
     def coefficient(self, slip: np.ndarray, d: np.ndarray, eps_f: np.ndarray,
-                    rho: float, nu: float) -> np.ndarray:
-        """K (kg/s) for each particle."""
+                    rho: float, nu: float, vp: np.ndarray | None = None) -> np.ndarray:
+        """K (kg/s) for each particle (vp: their volumes, if known)."""
         raise NotImplementedError
 
 
@@ -56,7 +56,7 @@ def _reynolds(slip, d, nu):
 
 @register("schiller_naumann")
 class SchillerNaumann(DragLaw):
-    def coefficient(self, slip, d, eps_f, rho, nu):
+    def coefficient(self, slip, d, eps_f, rho, nu, vp=None):
         re = _reynolds(slip, d, nu)
         stokes = 3 * math.pi * rho * nu * d                      # Cd Re / 24 = 1
         cd_re_24 = np.where(re < 1000, 1 + 0.15 * re ** 0.687, 0.44 * re / 24)
@@ -65,7 +65,7 @@ class SchillerNaumann(DragLaw):
 
 @register("syamlal_obrien")
 class SyamlalOBrien(DragLaw):
-    def coefficient(self, slip, d, eps_f, rho, nu):
+    def coefficient(self, slip, d, eps_f, rho, nu, vp=None):
         re = _reynolds(slip, d, nu)
         e = np.asarray(eps_f, float)
         a = e ** 4.14
@@ -75,7 +75,7 @@ class SyamlalOBrien(DragLaw):
         b[~dense] = e[~dense] ** 2.65
         vr = 0.5 * (a - 0.06 * re + np.sqrt((0.06 * re) ** 2 + 0.12 * re * (2 * b - a) + a ** 2))
         cd = (0.63 + 4.8 * np.sqrt(vr / re)) ** 2
-        vp = volume(d)
+        vp = volume(d) if vp is None else vp
         # 3/4 Cd rho |ur| / (Vr^2 d) * Vp, written with Re to stay finite at zero slip
         return vp * 0.75 * cd * e * rho * (re * nu / d) / (vr ** 2 * d)
 
@@ -86,7 +86,7 @@ class DiFelice(DragLaw):
     Cd = (0.63 + 4.8/sqrt(Re))^2, chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2),
     F = 1/8 Cd rho pi d^2 eps_f^(2 - chi) |ur| ur."""
 
-    def coefficient(self, slip, d, eps_f, rho, nu):
+    def coefficient(self, slip, d, eps_f, rho, nu, vp=None):
         e = np.asarray(eps_f, float)
         re = _reynolds(e * slip, d, nu)
         cd = (0.63 + 4.8 / np.sqrt(re)) ** 2
@@ -101,7 +101,7 @@ class Gidaspow(DragLaw):
     beta = 3/4 Cd eps_s eps_f rho |ur| eps_f^-2.65 / d with the Schiller-Naumann Cd at
     Re = eps_f |ur| d / nu. K_A = Vp beta / eps_s."""
 
-    def coefficient(self, slip, d, eps_f, rho, nu):
+    def coefficient(self, slip, d, eps_f, rho, nu, vp=None):
         e = np.asarray(eps_f, float)
         slip = np.asarray(slip, float)
         vp = math.pi / 6 * d ** 3

@@ -43,7 +43,8 @@ class Force:
     to_fluid = True
 
     def __call__(self, d: np.ndarray, v: np.ndarray, fluid: FluidAtParticles,
-                 props: FluidProps) -> np.ndarray:
+                 props: FluidProps, vp: np.ndarray | None = None) -> np.ndarray:
+        """The force (n, 3), N, on grains of diameters d (their volumes vp, if known)."""
         raise NotImplementedError
 
 
@@ -64,38 +65,19 @@ def total(a):
     return np.array([a[:, j].sum() for j in range(a.shape[1])])
 
 
-_last_volume = (None, None)     # (d, its volumes), read-only copies
-
-
 def volume(d):
-    """pi/6 d^3. The coupler asks for the volumes of the same grains several times each
-    exchange and d^3 (a pow per grain) is the dear part: the last result is kept."""
-    global _last_volume
-    d = np.asarray(d)
-    last_d, vol = _last_volume
-    if last_d is None or last_d.shape != d.shape or not np.array_equal(last_d, d):
-        last_d, vol = d.copy(), math.pi / 6 * d ** 3
-        last_d.flags.writeable = False
-        if isinstance(vol, np.ndarray):      # (of a 0-d d, a scalar)
-            vol.flags.writeable = False
-        _last_volume = (last_d, vol)
-    return vol
+    """pi/6 d^3 (the coupler takes it once per exchange and hands it to each force)."""
+    return math.pi / 6 * np.asarray(d) ** 3
 
 
 @register("buoyancy")
 class Buoyancy(Force):
     """Hydrostatic part of -Vp grad(p): -rho_f Vp g (Archimedes)."""
     to_fluid = False
-    _last = (None, None, None)     # (volumes, props, force): the same while the grains are
 
-    def __call__(self, d, v, fluid, props):
-        vol = volume(d)            # the same object while d is (volume keeps its last)
-        last_vol, last_props, f = self._last
-        if vol is not last_vol or props != last_props:
-            f = -props.rho * vol[:, None] * np.asarray(props.gravity)[None, :]
-            f.flags.writeable = False
-            self._last = (vol, props, f)
-        return f
+    def __call__(self, d, v, fluid, props, vp=None):
+        vp = volume(d) if vp is None else vp
+        return -props.rho * vp[:, None] * np.asarray(props.gravity)[None, :]
 
 
 @register("pressure_gradient")
@@ -103,8 +85,8 @@ class PressureGradient(Force):
     """Dynamic part of -Vp grad(p) (SediFoam's particlePressureGrad)."""
     to_fluid = False
 
-    def __call__(self, d, v, fluid, props):
-        return -volume(d)[:, None] * fluid.gradP
+    def __call__(self, d, v, fluid, props, vp=None):
+        return -(volume(d) if vp is None else vp)[:, None] * fluid.gradP
 
 
 @register("lift")
@@ -115,7 +97,7 @@ class SaffmanLift(Force):
     A grain slower than a shear flow that grows upward is lifted."""
     CL = 1.6
 
-    def __call__(self, d, v, fluid, props):
+    def __call__(self, d, v, fluid, props, vp=None):
         w = fluid.vorticity
         mag = norm(w)
         scale = np.where(mag > 0, 1.0 / np.sqrt(np.where(mag > 0, mag, 1.0)), 0.0)
@@ -132,9 +114,10 @@ class AddedMass(Force):
     config checks; for sediment (rho_p/rho_f = 2.5) the factor is 0.2."""
     CADD = 0.5
 
-    def __call__(self, d, v, fluid, props):
+    def __call__(self, d, v, fluid, props, vp=None):
         dvdt = np.zeros_like(v) if fluid.dvdt is None else fluid.dvdt
-        return self.CADD * props.rho * volume(d)[:, None] * (fluid.DUDt - dvdt)
+        vp = volume(d) if vp is None else vp
+        return self.CADD * props.rho * vp[:, None] * (fluid.DUDt - dvdt)
 
 
 def make(names: list[str]) -> list[Force]:
