@@ -115,10 +115,9 @@ cases:
   # and the grain's lagged acceleration), eps_f G for the driving gradient (lammpsFoam's
   # UEqns.H; the default puts G on the fluid of every cell), and the authors' graded mesh
   # (case1a_sedifoam's: 20 cells over 0-8 mm shrinking 10x towards the bed, 40 + 40 above).
-  # Added mass with the explicit drag grows an odd-even mode in the bed (blown up at step
-  # 43; the input check refuses it), so it runs beside conv1b_implicit_n5.
-  conv1b_added_mass: {extends: _conv1b, coupling: {forces: [pressure_gradient, buoyancy, lift, added_mass],
-                                                   fluid_drag: implicit, dem_steps_per_exchange: 5}}
+  # Added mass is not among them: in the packed bed it grows an odd-even oscillation with
+  # either fluid drag (blown up at step 43 explicit, 10 steps; at step 53 implicit, 5), and
+  # the input check refuses it for a bed (docs/validation, "The paper's remaining model terms").
   conv1b_eps_f_drive: {extends: _conv1b, coupling: {driving_gradient: eps_f}}
   conv1b_graded: {extends: _conv1b, domain: {grading_y: [[0.5, 0.2, 0.1], [0.25, 0.4, 1.0], [0.25, 0.4, 1.0]]}}
 

@@ -197,20 +197,15 @@ def _check_fits(cfg) -> None:
 
 
 def _check_added_mass(cfg) -> None:
-    """The added mass's reaction on the fluid is lagged a step; in a packed bed (eps_s at
-    the cap eps_s_max) it and an explicit drag grow an odd-even oscillation."""
-    c = cfg.coupling
-    if "added_mass" not in c.forces or cfg.particles.placement.kind != "bed":
-        return
-    from sedflow.models.forces import AddedMass
-    eps_s = c.eps_s_max
-    r = explicit_drag_rate(cfg, eps_s) * cfg.cfd_dt
-    growth = added_mass_growth(r, AddedMass.CADD * eps_s / (1 - eps_s), c.fluid_drag == "implicit")
-    if not growth < 1:
-        raise ValueError(f"coupling.forces: added_mass's reaction on the fluid, a step late, and the "
-                         f"{c.fluid_drag} fluid drag grow an odd-even oscillation in a packed bed "
-                         f"(eps_s {eps_s:g}: x{growth:.3g} per CFD step); use coupling.fluid_drag: "
-                         f"implicit, or remove added_mass")
+    """The added mass is explicit (the fluid's DU/Dt of the last step, the grains' mean
+    acceleration of the last interval, the reaction on the fluid); in a packed bed it
+    grows an odd-even oscillation with either fluid drag: 1b blew up at step 43 (explicit
+    drag, 10 DEM steps per exchange) and at step 53 (implicit, 5), docs/validation:
+    "The paper's remaining model terms". SediFoam keeps the fluid's part implicit."""
+    if "added_mass" in cfg.coupling.forces and cfg.particles.placement.kind == "bed":
+        raise ValueError("coupling.forces: added_mass is explicit and, in a packed bed, grows an "
+                         "odd-even oscillation of the fluid with either fluid drag (measured on "
+                         "Case 1b); remove added_mass for a bed case")
 
 
 def _check_derived(cfg) -> None:
@@ -255,28 +250,16 @@ def _check_bed_fits(cfg) -> None:
                          f"fit under the channel's top ({Ly / d:.3g} dp); lower the count")
 
 
-def explicit_drag_rate(cfg, eps_s: float = BED_PACKING) -> float:
+def explicit_drag_rate(cfg) -> float:
     """Ksl / (rho eps_f) (1/s) in a packed bed at rest (slip -> 0): the rate at which an
     explicit fluid drag pulls the fluid toward the grains. Forward Euler overshoots when
     it times the CFD step exceeds 1 and diverges above 2."""
     from sedflow.models import drag as drag_laws
     d, rho, nu = cfg.particles.diameter, cfg.fluid.rho, cfg.fluid.nu
-    eps_f = 1 - eps_s
+    eps_f = 1 - BED_PACKING
     K = float(drag_laws.make(cfg.coupling.drag).coefficient(np.zeros(1), np.full(1, d), np.full(1, eps_f),
                                                             rho, nu)[0])
     if cfg.coupling.model == "B":
         K /= eps_f                      # the drag carries the pressure gradient
-    return K * eps_s / (math.pi / 6 * d ** 3) / (rho * eps_f)
+    return K * BED_PACKING / (math.pi / 6 * d ** 3) / (rho * eps_f)
 
-
-def added_mass_growth(r: float, g: float, implicit: bool) -> float:
-    """Growth per CFD step of the fastest mode of the fluid in a packed cell at rest under
-    the added mass's reaction: the solver's BDF2 in time, the drag at rate r (Ksl dt /
-    (rho eps_f); on the new U if implicit, the last one's if explicit) and the reaction
-    -g DU/Dt (g = Cadd eps_s / eps_f) with the DU/Dt (BDF2) of the step before:
-    1.5 U' - 2 U + 0.5 U_ = -r (U' | U) - g (1.5 U - 2 U_ + 0.5 U__). The mean mode (1)
-    is left out; the odd-even one is what grows (1b at 10 steps, explicit: 1.13, measured
-    ~1.2 per step, blown up at step 43)."""
-    a = r if implicit else 0.0
-    roots = np.roots([1.5 + a, -2 + (r - a) + 1.5 * g, 0.5 - 2 * g, 0.5 * g])
-    return float(max((abs(z) for z in roots if abs(z - 1) > 1e-9), default=0.0))
