@@ -5,7 +5,6 @@ import pytest
 
 from sedflow.config import ConfigError, load_case
 from sedflow.coupling.coupler import Coupler
-from sedflow.coupling.fluid import FluidSolver
 from sedflow.coupling.mesh import Grid
 
 
@@ -37,14 +36,3 @@ def test_eps_f_drive_needs_model_a_and_a_mean_velocity(override, why):
     with pytest.raises(ConfigError, match="coupling.driving_gradient") as err:
         load_case("config/cases.yaml", "case1b", override)
     assert why in str(err.value)
-
-
-def test_a_resumed_fluid_starts_from_the_gradient_of_its_start_time(tmp_path):
-    # what the checkpoint (or meanVelocityForce at a write) leaves for the next start
-    (tmp_path / "0.25" / "uniform").mkdir(parents=True)
-    (tmp_path / "0.25" / "uniform" / "momentumSourceProperties").write_text(
-        "FoamFile { version 2.0; format ascii; class dictionary; object momentumSourceProperties; }\n"
-        "gradient 0.43342427659461785;\n")
-    fluid = FluidSolver(tmp_path, tmp_path / "log")
-    assert fluid._start_drive(0.25) == 0.43342427659461785
-    assert fluid._start_drive(0.5) != fluid._start_drive(0.5)       # nothing written: nan

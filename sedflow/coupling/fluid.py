@@ -133,6 +133,7 @@ class FluidSolver:
         self._to, self._from_fd = fifos["py2foam"], fifos["foam2py"]
         self._log = open(self.log_path, "w")
         self._log_tail = open(self.log_path, "rb")    # reads what the solver logged since
+        self._drive = float("nan")                     # no driving gradient logged yet
         cmd = [str(solver_path()), "-case", str(self.case_dir)]
         if self.ranks > 1:
             # the master rank alone talks to the coupler; cell arrays are gathered in the
@@ -142,11 +143,10 @@ class FluidSolver:
                                      stdin=subprocess.DEVNULL, stdout=self._log,
                                      stderr=subprocess.STDOUT, env=foam_env())
         self._from = LineChannel(self._from_fd, self.proc, "OpenFOAM (sedflowFoam)", self.log_path)
-        t = float(self._expect("ready")[1])
+        words = self._expect("ready")
         C, V = read_arrays(self.xdir / "mesh.bin", [3, 1])
         self.centres, self.volumes = C, V
-        self._drive = self._start_drive(t)
-        return self._read_state(t)
+        return self._read_state(float(words[1]))
 
     @property
     def ncells(self) -> int:
@@ -202,17 +202,6 @@ class FluidSolver:
             raise SolverError(f"OpenFOAM produced NaN/inf in U or grad(p) at t = {t:g}; "
                               f"log: {self.log_path}")
         return FluidState(t, U, gradP, vort, dudt, self._driving_gradient())
-
-    def _start_drive(self, t: float) -> float:
-        """The driving gradient meanVelocityForce starts from at time t (the start time's
-        uniform/momentumSourceProperties; nan if none): a resumed run's first exchange
-        sees the G the uninterrupted run had."""
-        import foamlib
-        for d in self.time_dirs(t):
-            f = d / "uniform" / "momentumSourceProperties"
-            if f.exists():
-                return float(foamlib.FoamFile(f)["gradient"])
-        return float("nan")
 
     def _driving_gradient(self) -> float:
         """The last "pressure gradient = G" meanVelocityForce logged (nan if none yet): the
