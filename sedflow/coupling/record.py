@@ -66,12 +66,17 @@ class Recorder:
         ds.resize(ds.shape[0] + rows.shape[0], axis=0)
         ds[-rows.shape[0]:] = rows
 
-    def write(self, k: int, p, forces, balance) -> None:
-        if not self._static and PARTICLES.ids not in self.h5:
-            self.h5[PARTICLES.ids] = p.ids
-            self.h5[PARTICLES.type] = p.type
-            self.h5[PARTICLES.radius] = p.radius
+    def _once(self, marker: str, datasets) -> None:
+        """Write `datasets()` ({name: array}, what a run writes once) unless `marker` is in
+        the file already (a resumed run); looked up once per run."""
+        if not self._static and marker not in self.h5:
+            for name, value in datasets().items():
+                self.h5[name] = value
         self._static = True
+
+    def write(self, k: int, p, forces, balance) -> None:
+        self._once(PARTICLES.ids, lambda: {PARTICLES.ids: p.ids, PARTICLES.type: p.type,
+                                           PARTICLES.radius: p.radius})
         self._buffer.append(balance)    # (fluid, grains) coupling force of the interval
         if k % self.interval == 0:
             self._flush()
@@ -105,11 +110,8 @@ class FluidRecorder(Recorder):
     def write(self, k: int, t: float, eps_s: np.ndarray, flow, fields=None) -> None:
         # every exchange: the driving pressure gradient (buffered like the momentum books)
         self._buffer.append((t, flow.drive))
-        if not self._static and FLUID.y not in self.h5:
-            e = self.grid.edges[1]
-            self.h5[FLUID.y_edges] = e
-            self.h5[FLUID.y] = 0.5 * (e[1:] + e[:-1])
-        self._static = True
+        e = self.grid.edges[1]
+        self._once(FLUID.y, lambda: {FLUID.y_edges: e, FLUID.y: 0.5 * (e[1:] + e[:-1])})
         if k % self.interval == 0:
             self._append(FLUID.time, [t])
             self._append(FLUID.eps_s, [self._avg(eps_s)])
