@@ -1,9 +1,8 @@
 """Where the mobile layer's Phi scaling goes (issue 22, item 3): hm/dp of each committed
 Case 1 run (series.h5: the time-mean solid fraction of grains faster than 0.005 Um_f) for
 cut-offs eps_min of that fraction from 0.001 to 0.1, against K&U 2014b's 38.01 Phi^2.03,
-with the fitted exponent per cut-off, over all the runs and without the transitional ones
-(the flow's cross-stream rms above 5 % of the bulk velocity is not the DNS's laminar
-state; pass them with --transitional).
+with the fitted exponent per cut-off, over all the runs and without the ones named by
+--transitional (a flow that bursts is not the DNS's laminar state: 1d).
 
     python scripts/hm_sensitivity.py OUT.json SERIES_DIR... [--transitional NAME,...]
 """

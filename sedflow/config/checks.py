@@ -262,4 +262,3 @@ def explicit_drag_rate(cfg) -> float:
     if cfg.coupling.model == "B":
         K /= eps_f                      # the drag carries the pressure gradient
     return K * BED_PACKING / (math.pi / 6 * d ** 3) / (rho * eps_f)
-

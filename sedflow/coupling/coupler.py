@@ -231,7 +231,7 @@ class Coupler:
     def _eps_f_drive(self, eps_s: np.ndarray, G: float) -> np.ndarray:
         """The force density (N/m^3) that turns meanVelocityForce's uniform driving gradient
         G (m/s^2, of the last flow) into eps_f G on the fluid: -rho (1 - eps_f) G along the
-        flow, eps_f as the solver caps it. None before the solver has logged a G (nan)."""
+        flow, eps_f as the solver caps it; zero before the solver has logged a G (nan)."""
         if G != G:
             return np.zeros((eps_s.size, 3))
         eps_s = np.minimum(eps_s, self.cfg.coupling.eps_s_max)
