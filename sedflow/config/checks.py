@@ -21,7 +21,6 @@ def check_case(cfg) -> None:
     for check, key in ((_check_contact, "contact.stiffness"),
                        (_check_steps, "coupling.dem_steps_per_exchange"),
                        (_check_models, "coupling.forces"),
-                       (_check_added_mass, "coupling.forces"),
                        (_check_ranks, "fluid.ranks"),
                        (_check_fits, "domain.size"),
                        (_check_derived, "particles.density")):
@@ -90,6 +89,13 @@ def _check_models(cfg) -> None:
     if "added_mass" in c.forces and forces.AddedMass.CADD * cfg.fluid.rho >= cfg.particles.density:
         raise ValueError("coupling.forces: added_mass is explicit and unstable when "
                          "0.5 rho_f >= rho_p (light particles); remove it for this case")
+    # in a packed bed the explicit added mass grows an odd-even oscillation of the fluid
+    # with either fluid drag: 1b blew up at step 43 (explicit drag, 10 DEM steps per
+    # exchange) and at step 53 (implicit, 5); SediFoam keeps the fluid's part implicit
+    if "added_mass" in c.forces and cfg.particles.placement.kind == "bed":
+        raise ValueError("coupling.forces: added_mass is explicit and, in a packed bed, grows an "
+                         "odd-even oscillation of the fluid with either fluid drag (measured on "
+                         "Case 1b); remove added_mass for a bed case")
     for i, name in enumerate(c.forces):
         if name not in forces.FORCES:
             raise ValueError(f"coupling.forces: unknown force {name[:40]!r}; "
@@ -194,18 +200,6 @@ def _check_fits(cfg) -> None:
                              f"flow in a packed bed (eps_s {BED_PACKING}) by {rate:.2g} of the slip per "
                              f"CFD step (Ksl dt / (rho eps_f)); above 1 it overshoots and grows: use "
                              f"{fix}, or coupling.fluid_drag: implicit")
-
-
-def _check_added_mass(cfg) -> None:
-    """The added mass is explicit (the fluid's DU/Dt of the last step, the grains' mean
-    acceleration of the last interval, the reaction on the fluid); in a packed bed it
-    grows an odd-even oscillation with either fluid drag: 1b blew up at step 43 (explicit
-    drag, 10 DEM steps per exchange) and at step 53 (implicit, 5), docs/validation:
-    "The paper's remaining model terms". SediFoam keeps the fluid's part implicit."""
-    if "added_mass" in cfg.coupling.forces and cfg.particles.placement.kind == "bed":
-        raise ValueError("coupling.forces: added_mass is explicit and, in a packed bed, grows an "
-                         "odd-even oscillation of the fluid with either fluid drag (measured on "
-                         "Case 1b); remove added_mass for a bed case")
 
 
 def _check_derived(cfg) -> None:

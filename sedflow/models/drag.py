@@ -104,7 +104,7 @@ class Gidaspow(DragLaw):
     def coefficient(self, slip, d, eps_f, rho, nu, vp=None):
         e = np.asarray(eps_f, float)
         slip = np.asarray(slip, float)
-        vp = math.pi / 6 * d ** 3
+        vp = volume(d) if vp is None else vp
         ergun = vp * (150 * (1 - e) * rho * nu / (e * d ** 2) + 1.75 * rho * slip / d)
         re = _reynolds(e * slip, d, nu)
         cd_re = np.where(re < 1000, 24 * (1 + 0.15 * re ** 0.687), 0.44 * re)
