@@ -26,8 +26,9 @@ QUANTITIES = {"qp_over_qviscD": "qp/qvisc,D", "hm_over_dp": "hm/dp", "hm_over_dp
 
 
 def _variant(cfg) -> str:
-    """The model terms and mesh the run adds to its scheme ("" for none): forces beyond the
-    scheme's, the driving gradient's weighting, a graded mesh in y."""
+    """The model terms, mesh and exchange order the run adds to its scheme ("" for none):
+    forces beyond the scheme's, the driving gradient's weighting, a graded mesh in y, the
+    pipelined order."""
     from sedflow.config.schemes import SCHEMES
     c = cfg.coupling
     base = SCHEMES.get(c.scheme, {}).get("forces", c.forces)
@@ -36,6 +37,8 @@ def _variant(cfg) -> str:
         parts.append(f"driving gradient {c.driving_gradient}")
     if any(tuple(g) != (1.0, 1.0, 1.0) for g in cfg.domain.grading_y):
         parts.append("graded y")
+    if c.order != "sequential":
+        parts.append(f"{c.order} order")
     return ", ".join(parts)
 
 

@@ -79,7 +79,9 @@ def shares(timing: dict) -> dict:
     rest (the coupler: gathers, deposits, forces, records, the file exchange)."""
     loop = timing["loop_wall_seconds"]
     fluid, dem = timing["fluid_compute_seconds"], timing["dem_compute_seconds"]
-    return {"fluid": fluid / loop, "dem": dem / loop, "coupler": (loop - fluid - dem) / loop}
+    # the coupler's own time (timing.json: what the solvers do not hide, also when they overlap)
+    coupler = timing["coupler_seconds_per_exchange"] * timing["exchanges"]
+    return {"fluid": fluid / loop, "dem": dem / loop, "coupler": coupler / loop}
 
 
 def summary(timing: dict, alone: float, steps: int) -> dict:

@@ -120,6 +120,10 @@ cases:
   # the input check refuses it for a bed (docs/validation, "The paper's remaining model terms").
   conv1b_eps_f_drive: {extends: _conv1b, coupling: {driving_gradient: eps_f}}
   conv1b_graded: {extends: _conv1b, domain: {grading_y: [[0.5, 0.2, 0.1], [0.25, 0.4, 1.0], [0.25, 0.4, 1.0]]}}
+  # the pipelined order (the fluid's step alongside the grains' interval, the fluid seeing
+  # the grains one exchange later) against the sequential default: it must hold 1b's
+  # flux, hm and hf within their block errors
+  conv1b_pipelined: {extends: _conv1b, coupling: {order: pipelined}}
 
   # A tiny Case 1 for CI: a few hundred grains, a few hundred exchanges, whole pipeline.
   case1a_smoke:

@@ -106,5 +106,11 @@ class FakeFluid:
         return self.state(0)
 
     def step(self, k: int, fields: CouplingFields) -> FluidState:
+        self.submit(k, fields)
+        return self.collect(k)
+
+    def submit(self, k: int, fields: CouplingFields) -> None:
         self.received.append(fields)
+
+    def collect(self, k: int) -> FluidState:
         return self.state(k)

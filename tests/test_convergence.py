@@ -54,9 +54,9 @@ def test_a_model_term_run_is_its_own_row_against_the_flows_default(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs"
     _metrics(results, "conv1b_explicit_n10", 0.030, 3.0)
     _metrics(results, "conv1b_graded", 0.024, 3.3)
-    cases = ["conv1b_explicit_n10", "conv1b_eps_f_drive", "conv1b_graded"]
+    cases = ["conv1b_explicit_n10", "conv1b_eps_f_drive", "conv1b_graded", "conv1b_pipelined"]
     rows = {r["case"]: r for r in convergence_rows(CATALOGUE, results, runs, cases)}
-    assert [rows[c]["variant"] for c in cases] == ["", "driving gradient eps_f", "graded y"]
+    assert [rows[c]["variant"] for c in cases] == ["", "driving gradient eps_f", "graded y", "pipelined order"]
     # against the default, not against itself (same interval, Ny and drag)
     assert abs(rows["conv1b_graded"]["vs_reference"]["qp_over_qviscD"] - 0.8) < 1e-12
     assert abs(rows["conv1b_graded"]["vs_reference"]["hm_over_dp"] - 1.1) < 1e-12

@@ -502,3 +502,35 @@ def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):
         np.testing.assert_array_equal(c[PARTICLES.v][:211], a[PARTICLES.v][:211])
     print(f"divergence after 200 exchanges: resumed {d_resumed:.3g} m, nudged by 1e-12 m {d_nudged:.3g} m")
     assert 0 < d_nudged < 1e-11 and d_resumed <= d_nudged
+
+
+def test_pipelined_run_keeps_the_books_and_resumes_exactly(tmp_path):
+    """`coupling.order: pipelined` on the real solvers: the fluid's receipt is minus the
+    grains' for every interval (booked one exchange later), a run resumed from its
+    checkpoint at exchange 100 takes the uninterrupted run's steps (its deposited fields
+    come from the checkpoint), and the grains differ from the sequential order's."""
+    over = dict(fluid={"mean_velocity": 0.02},
+                coupling={"end_time": 0.02, "fluid_drag": "explicit", "order": "pipelined"},
+                output={"particle_interval": 1, "checkpoint_interval": 100})
+    whole = prepare(tmp_path, "cloud", "whole", **over)
+    timing = run_case(whole)
+    assert "fluid_submit" in timing["parts_seconds_per_exchange"]
+    sequential = prepare(tmp_path, "cloud", "sequential", **{**over, "coupling": {
+        **over["coupling"], "order": "sequential"}})
+    run_case(sequential)
+    resumed = prepare(tmp_path, "cloud", "resumed", **{**over, "coupling": {**over["coupling"], "end_time": 0.01}})
+    run_case(resumed)
+    case = resumed / "case.yaml"
+    case.write_text(case.read_text().replace("end_time: 0.01", "end_time: 0.02"))
+    assert run_case(resumed)["resumed_at"] == 100
+    with h5py.File(PARTICLES.path(whole)) as a, h5py.File(PARTICLES.path(resumed)) as c, \
+            h5py.File(PARTICLES.path(sequential)) as s:
+        fluid, parts = a[PARTICLES.momentum_fluid][2:], a[PARTICLES.momentum_particles][2:]
+        assert np.abs(parts[:, 1]).max() > 1e-8
+        np.testing.assert_allclose(fluid, -parts, rtol=0, atol=1e-12 * np.abs(parts).max())
+        assert c[PARTICLES.x].shape == a[PARTICLES.x].shape
+        np.testing.assert_array_equal(c[PARTICLES.x][:111], a[PARTICLES.x][:111])
+        np.testing.assert_array_equal(c[PARTICLES.momentum_fluid][:111], a[PARTICLES.momentum_fluid][:111])
+        d_order = np.abs(s[PARTICLES.x][-1] - a[PARTICLES.x][-1]).max()
+        d_resumed = np.abs(c[PARTICLES.x][-1] - a[PARTICLES.x][-1]).max()
+    assert d_resumed <= 1e-12 < d_order

@@ -7,7 +7,7 @@ import pytest
 from fakes import FakeDEM, FakeFluid, case, grid
 from sedflow.coupling.checkpoint import Checkpoint
 from sedflow.coupling.coupler import Coupler, Forces
-from sedflow.coupling.loop import AdaptiveTimeout, Exchange, PartClock
+from sedflow.coupling.loop import EXCHANGES, AdaptiveTimeout, PartClock
 
 SMOOTHED = {"weights": "trilinear", "smoothing": "diffusion", "bandwidth": [2.0, 1.4142135623730951, 2.0],
             "steps": 3, "sample": "cell", "confine": True}
@@ -18,6 +18,11 @@ SETTINGS = {
                                              "forces": ["pressure_gradient", "buoyancy", "lift"]},
     "implicit, model B, smoothed": {"fluid_drag": "implicit", "model": "B", "averaging": SMOOTHED,
                                     "forces": ["buoyancy"]},
+    # the fluid's step alongside the grains' interval (the explicit drag only)
+    "pipelined, explicit, adjoint": {"fluid_drag": "explicit", "order": "pipelined"},
+    "pipelined, explicit, smoothed, cell sample, lift": {"fluid_drag": "explicit", "order": "pipelined",
+                                                        "averaging": SMOOTHED,
+                                                        "forces": ["pressure_gradient", "buoyancy", "lift"]},
 }
 
 
@@ -25,7 +30,7 @@ class Run:
     """The coupled loop of sedflow.coupling.loop on fakes, keeping every interval's books
     and the forces it ran with."""
 
-    def __init__(self, cfg, dem=None, fluid=None, coupler=None, k0=0):
+    def __init__(self, cfg, dem=None, fluid=None, coupler=None, k0=0, fields=None):
         self.cfg = cfg
         self.dem = dem or FakeDEM(cfg)
         self.fluid = fluid or FakeFluid(grid(cfg))
@@ -33,11 +38,13 @@ class Run:
         p = self.dem.state()
         if coupler is None:
             flow = self.fluid.start()
-            self.coupler.to_mesh(p, flow)
+            fields = self.coupler.to_mesh(p, flow)
             forces = self.coupler.particle_forces(p, flow)
         else:
             flow, forces = self.fluid.state(k0), self.coupler.last
-        self.x = Exchange(self.dem, self.fluid, self.coupler, cfg.coupling.dem_steps_per_exchange, p, flow, forces)
+        self.x = EXCHANGES[cfg.coupling.order](self.dem, self.fluid, self.coupler,
+                                               cfg.coupling.dem_steps_per_exchange, p, flow, forces)
+        self.x.fields = fields
         self.k, self.books, self.ran_with = k0, [], []
 
     def exchange(self) -> None:
@@ -63,16 +70,21 @@ def test_the_grains_book_is_their_momentum_change(name):
     """Over the run, the grains' momentum change is the time integral of what the books
     say they received plus the forces outside them (buoyancy, the part of the explicit
     force whose reaction the fluid does not take), less half the last step's force
-    (velocity Verlet's trapezoid: the run started from a zero force)."""
+    (velocity Verlet's trapezoid: the run started from a zero force). A pipelined run
+    books an interval with the next exchange: its 10 intervals' books come with 11."""
     cfg = case(**SETTINGS[name])
     run = Run(cfg)
     v0 = run.dem.v.copy()
     for _ in range(10):
         run.exchange()
+    v, F = run.dem.v.copy(), run.dem.F.copy()
+    lag = int(cfg.coupling.order == "pipelined")
+    run.exchange()
+    books = run.books[lag:10 + lag]
     dtx = cfg.exchange_interval
-    outside = sum((f.explicit - f.to_fluid).sum(axis=0) for f in run.ran_with)
-    impulse = dtx * (sum(g for _, g in run.books) + outside) - 0.5 * cfg.dem_dt * run.dem.F.sum(axis=0)
-    change = run.dem.m * (run.dem.v - v0).sum(axis=0)
+    outside = sum((f.explicit - f.to_fluid).sum(axis=0) for f in run.ran_with[:10])
+    impulse = dtx * (sum(g for _, g in books) + outside) - 0.5 * cfg.dem_dt * F.sum(axis=0)
+    change = run.dem.m * (v - v0).sum(axis=0)
     np.testing.assert_allclose(change, impulse, rtol=1e-9, atol=1e-12 * np.abs(impulse).max())
 
 
@@ -109,14 +121,15 @@ def test_deposit_and_sample_are_adjoint_and_conserve():
     np.testing.assert_allclose((V * c * f).sum(), (q * coupler.avg.sample(W, f)).sum(), rtol=1e-12)
 
 
-def test_a_checkpointed_coupler_goes_on_as_the_uninterrupted_one(tmp_path):
-    cfg = case(fluid_drag="explicit", averaging=SMOOTHED)
+@pytest.mark.parametrize("order", EXCHANGES)
+def test_a_checkpointed_coupler_goes_on_as_the_uninterrupted_one(tmp_path, order):
+    cfg = case(fluid_drag="explicit", averaging=SMOOTHED, order=order)
     whole = Run(cfg)
     ckpt = Checkpoint(tmp_path / "checkpoint")
     for k in range(1, 7):
         whole.exchange()
         if k == 3:
-            ckpt.save(k, whole.x.flow.time, whole.dem, whole.coupler, {"rows": k})
+            ckpt.save(k, whole.x.flow.time, whole.dem, whole.coupler, {"rows": k}, whole.x.pending)
     state = ckpt.load()
     assert state["meta"]["k"] == 3 and state["meta"]["records"] == {"rows": 3}
     dem = FakeDEM(cfg)
@@ -125,9 +138,31 @@ def test_a_checkpointed_coupler_goes_on_as_the_uninterrupted_one(tmp_path):
     fluid = FakeFluid(grid(cfg))
     coupler = Coupler(cfg, fluid.grid)
     k0 = coupler.restore(state, dem.state())
-    resumed = Run(cfg, dem, fluid, coupler, k0)
+    resumed = Run(cfg, dem, fluid, coupler, k0, EXCHANGES[order].resumed_fields(state))
     for _ in range(3):
         resumed.exchange()
     for (fa, ga), (fb, gb) in zip(whole.books[3:], resumed.books):
         assert np.array_equal(fa, fb) and np.array_equal(ga, gb)
     assert np.array_equal(whole.dem.x, resumed.dem.x) and np.array_equal(whole.x.forces.K, resumed.x.forces.K)
+    assert [f.Fexp.tobytes() for f in whole.fluid.received[4:]] == \
+        [f.Fexp.tobytes() for f in resumed.fluid.received[1:]]   # the first after resume: restored
+
+
+@pytest.mark.parametrize("order, lag", [("sequential", 0), ("pipelined", 1)])
+def test_the_fluid_sees_the_grains_of_the_orders_exchange(order, lag):
+    """Sequential: fluid step k gets the deposit of the grains after interval k (the
+    paper's algorithm). Pipelined: of the grains before it, which it runs alongside."""
+    cfg = case(fluid_drag="explicit", order=order)
+    run = Run(cfg)
+    positions = [run.dem.x.copy()]
+    for _ in range(4):
+        run.exchange()
+        positions.append(run.dem.x.copy())
+    avg = Coupler(cfg, run.fluid.grid).avg
+    r = run.dem.radius
+    vp = 4 / 3 * np.pi * r ** 3
+    for step, fields in enumerate(run.fluid.received, start=1):
+        eps = avg.deposit(avg.weights(positions[step - lag], r), vp[:, None])[:, 0]
+        np.testing.assert_allclose(fields.eps_s, eps, rtol=1e-12, atol=1e-15)
+        other = avg.deposit(avg.weights(positions[step - 1 + lag], r), vp[:, None])[:, 0]
+        assert np.abs(fields.eps_s - other).max() > 1e-9            # the orders differ

@@ -101,6 +101,8 @@ BAD = [
     ("settling", {"coupling.model": "C"}, "coupling.model"),
     ("settling", {"coupling.scheme": "sedifom"}, "coupling.scheme"),
     ("settling", {"coupling.fluid_drag": "semi"}, "coupling.fluid_drag"),
+    ("settling", {"coupling.order": "parallel"}, "coupling.order"),
+    ("settling", {"coupling.order": "pipelined", "coupling.fluid_drag": "implicit"}, "coupling.order"),
     ("settling", {"coupling.eps_s_max": 1.2}, "coupling.eps_s_max"),
     ("settling", {"coupling.timeout": 0}, "coupling.timeout"),
     ("settling", {"coupling.averaging.weights": "spheres"}, "coupling.averaging.weights"),

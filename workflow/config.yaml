@@ -13,7 +13,7 @@ convergence_study: [conv1b_explicit_n10, conv1b_explicit_n5, conv1b_explicit_n2,
                     conv1d_explicit_dt2, conv1d_explicit_ny2,
                     conv1d_implicit_n10, conv1d_implicit_n5, conv1d_implicit_n2, conv1d_implicit_n1,
                     conv1d_implicit_dt2, conv1d_implicit_ny2,
-                    conv1b_eps_f_drive, conv1b_graded]
+                    conv1b_eps_f_drive, conv1b_graded, conv1b_pipelined]
 # the dune cases of each scale (laptop: the reduced entries, labelled reduced in the report):
 # formation from a flat bed, and the seeded ones (a dune carved into the bed, `bed_shape`)
 dune_series:

@@ -86,6 +86,11 @@ def _check_models(cfg) -> None:
         raise ValueError("coupling.driving_gradient: eps_f weights meanVelocityForce's gradient "
                          "as model A weights grad p; it needs coupling.model: A and a "
                          "fluid.mean_velocity, else set it to uniform")
+    if c.order == "pipelined" and c.fluid_drag != "explicit":
+        raise ValueError("coupling.order: pipelined runs the grains' interval alongside the fluid "
+                         "step, so they cannot be driven toward the new fluid velocity the implicit "
+                         "drag pairs with, and the momentum books would not close; set "
+                         "coupling.fluid_drag: explicit, or coupling.order: sequential")
     if "added_mass" in c.forces and forces.AddedMass.CADD * cfg.fluid.rho >= cfg.particles.density:
         raise ValueError("coupling.forces: added_mass is explicit and unstable when "
                          "0.5 rho_f >= rho_p (light particles); remove it for this case")

@@ -266,6 +266,11 @@ class Coupling(_Strict):
     # fluid and nothing on the grains (lammpsFoam's UEqns.H, model A's eps_f grad p on the
     # fluid), applied as the extra force -rho (1 - eps_f) G with the G of the last exchange
     driving_gradient: Literal["uniform", "eps_f"] = "uniform"
+    # sequential: each exchange runs LIGGGHTS' interval, then the fluid's step on the new
+    # grains (the paper's algorithm); pipelined: the fluid's step runs alongside the
+    # interval on the grains of the exchange before (both solvers busy at once; the fluid
+    # sees the grains one exchange later). Pipelined needs the explicit fluid drag.
+    order: Literal["sequential", "pipelined"] = "sequential"
     eps_s_max: float = Field(0.65, gt=0, lt=1, description="cap on the solid fraction seen by the fluid")
     timeout: float = Field(600.0, gt=0, description="seconds either solver may take for one exchange")
 

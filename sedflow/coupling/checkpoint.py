@@ -3,7 +3,8 @@
 A checkpoint at exchange k is one folder, output/checkpoint/k<k>/: LIGGGHTS' restart
 file (dem.restart: grains, velocities, contact history), the coupler's state (state.npz:
 the forces of the interval that follows, the momentum books, the number of rows of every
-record, and LIGGGHTS' force and torque arrays, which a restart file lacks) and
+record, LIGGGHTS' force and torque arrays, which a restart file lacks, and in a pipelined
+run the fields already deposited for the fluid's next step) and
 manifest.json (exchange, DEM step, OpenFOAM time, the files and their sizes).
 OpenFOAM's fields of that time are its own time folder, written on request, with the
 driving pressure gradient meanVelocityForce had (uniform/momentumSourceProperties, which
@@ -20,6 +21,7 @@ put the old grains and flow under the new settings, so the run sets them aside
 """
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import hashlib
 import json
@@ -81,7 +83,9 @@ class Checkpoint:
     def exists(self) -> bool:
         return (self.latest / "manifest.json").exists()
 
-    def save(self, k: int, fluid_time: float, dem, coupler, records: dict) -> None:
+    def save(self, k: int, fluid_time: float, dem, coupler, records: dict, pending=None) -> None:
+        """pending: the fields deposited for the fluid's next step, when the loop has
+        them already (the pipelined one), kept as fields_*."""
         self.folder.mkdir(parents=True, exist_ok=True)
         final = self.folder / f"k{k}"
         tmp = self.folder / f"k{k}.tmp"
@@ -91,8 +95,10 @@ class Checkpoint:
         meta = {"k": k, "fluid_time": fluid_time, "dem_step": int(dem.state().step), "records": records,
                 **coupler.books.saved()}
         arrays = dem.force_arrays()          # what the next advance's first half-kick uses
+        kept = {f"fields_{f.name}": np.asarray(getattr(pending, f.name))
+                for f in dataclasses.fields(pending)} if pending is not None else {}
         np.savez(tmp / "state.npz", eps_s=coupler.eps_s, meta=json.dumps(meta), **coupler.last.saved(),
-                 **({} if arrays is None else {f"dem_{k}": v for k, v in arrays.items()}))
+                 **({} if arrays is None else {f"dem_{k}": v for k, v in arrays.items()}), **kept)
         files = {f.name: f.stat().st_size for f in tmp.iterdir()}
         (tmp / "manifest.json").write_text(json.dumps({**{x: meta[x] for x in ("k", "dem_step", "fluid_time")},
                                                        "files": files, "setup": self.setup}))

@@ -76,11 +76,17 @@ class MomentumBooks:
         return fluid, self.grains_received
 
     def saved(self) -> dict:
-        return {"fluid_paired": self.fluid_paired.tolist(), "fluid_stepped": self.fluid_stepped}
+        """The books as a checkpoint keeps them. The sequential loop recomputes correction
+        and grains_received at its next deposit; the pipelined one has deposited already."""
+        return {"fluid_paired": self.fluid_paired.tolist(), "fluid_stepped": self.fluid_stepped,
+                "correction": self.correction.tolist(), "grains_received": self.grains_received.tolist()}
 
     @classmethod
     def from_saved(cls, meta: dict) -> "MomentumBooks":
-        return cls(fluid_paired=np.array(meta["fluid_paired"]), fluid_stepped=meta["fluid_stepped"])
+        zero = [0.0, 0.0, 0.0]      # checkpoints of before the pipelined loop kept neither
+        return cls(fluid_paired=np.array(meta["fluid_paired"]), fluid_stepped=meta["fluid_stepped"],
+                   correction=np.array(meta.get("correction", zero)),
+                   grains_received=np.array(meta.get("grains_received", zero)))
 
 
 class Coupler:
@@ -109,7 +115,6 @@ class Coupler:
         # y periodic with no frozen grains (a suspension; the config allows only that or a
         # fixed bed): no wall carries the mixture's weight
         self.balance_weight = bool(cfg.domain.periodic[1]) and cfg.particles.frozen_layers == 0
-        self._external = 0.0        # fluid force density (N/m^3) outside the exchange books
 
     def _at_grains(self, field):
         """Fluid field at the grains of the last `to_mesh`, as the configured sampling sees it."""
@@ -197,21 +202,20 @@ class Coupler:
             Ksl = c[:, 4]
             Fexp = Fexp + Ksl[:, None] * (flow.U - Us)
         # forces on the fluid from outside the exchange (kept out of the momentum books)
-        external = []
+        outside = []
         if self.balance_weight:
             weight, on_grains = self._weight_balance(p.type != FROZEN, vp, eps_s)
-            external.append(weight)
+            outside.append(weight)
             explicit = explicit + on_grains
         if self.cfg.coupling.driving_gradient == "eps_f":
-            external.append(self._eps_f_drive(eps_s, flow.drive))
-        self._external = 0.0
-        if external:
-            self._external = reduce(np.add, external)
-            Fexp = Fexp + self._external
+            outside.append(self._eps_f_drive(eps_s, flow.drive))
+        external = reduce(np.add, outside) if outside else 0.0
+        if outside:
+            Fexp = Fexp + external
         self._u_paired = at_p.U if explicit_drag else None
         self.eps_s = eps_s
         self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
-        return CouplingFields(eps_s, Us, Ksl, Fexp)
+        return CouplingFields(eps_s, Us, Ksl, Fexp, external)
 
     def _weight_balance(self, moving: np.ndarray, vp: np.ndarray, eps_s: np.ndarray):
         """The mean pressure gradient G (N/m^3, against gravity) that carries the submerged
@@ -262,5 +266,5 @@ class Coupler:
         next close_interval depends on it, so this is part of the step, not a record).
         Returns (fluid, grains), the coupling force (N) each received for the interval
         just run, from the fluid's source and the grains' displacement; they sum to zero."""
-        src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp - self._external
+        src = fields.Ksl[:, None] * (fields.Us - flow.U) + fields.Fexp - fields.external
         return self.books.fluid_took(self.grid.volume @ src)

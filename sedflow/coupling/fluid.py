@@ -153,8 +153,16 @@ class FluidSolver:
         return self.volumes.size
 
     def step(self, k: int, f: CouplingFields) -> FluidState:
+        self.submit(k, f)
+        return self.collect(k)
+
+    def submit(self, k: int, f: CouplingFields) -> None:
+        """Hand the solver step k's fields and return at once: it computes meanwhile."""
         write_arrays(self.xdir / "to_fluid.bin", self.ncells, [f.eps_s, f.Us, f.Ksl, f.Fexp])
         self._send(f"step {k}")
+
+    def collect(self, k: int) -> FluidState:
+        """Wait for step k (submitted) to finish; its new state."""
         words = self._expect("done")
         if int(words[1]) != k:
             raise SolverError(f"OpenFOAM answered exchange {words[1]} to step {k}; log: {self.log_path}")

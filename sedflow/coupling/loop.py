@@ -10,6 +10,8 @@ Each exchange k (interval dt_x = N DEM steps = M CFD steps), as in the paper's a
   3. fluid step(s): OpenFOAM advances M steps of the locally averaged equations;
   4. fluid -> particles and 5. forces: the new fluid velocity (and grad p, ...) at each
      grain, and from it the forces of the next interval.
+With `coupling.order: pipelined` (PipelinedExchange), step 3 runs alongside step 1 on
+the fields of the exchange before, and step 2 follows it, so both solvers compute at once.
 The momentum the fluid receives for each interval is exactly minus what the grains
 receive (recorded in output/particles.h5, momentum/*). Every `output.checkpoint_interval`
 exchanges and at its end the run checkpoints, and a run that finds a checkpoint resumes
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import sys
 import time
@@ -34,12 +37,12 @@ from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.failure import report
 from sedflow.coupling.fluid import FluidSolver, set_start_time
 from sedflow.coupling.layout import FLUID, OUTPUT, PARTICLES
-from sedflow.coupling.mesh import Grid
+from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
 from sedflow.coupling.supervisor import Heartbeat
 from sedflow.foam import run_utility
 
-__all__ = ["couple", "Exchange", "AdaptiveTimeout", "PartClock", "Progress"]
+__all__ = ["couple", "EXCHANGES", "Exchange", "PipelinedExchange", "AdaptiveTimeout", "PartClock", "Progress"]
 
 
 class Progress:
@@ -142,6 +145,63 @@ class Exchange:
             if part in limits.samples:
                 limits.add(part, seconds)
 
+    @property
+    def pending(self):
+        """Fields deposited for a fluid step not yet taken (a checkpoint keeps them): none."""
+        return None
+
+    @staticmethod
+    def coupler_seconds(loop: float, solvers: float, lap: PartClock) -> float:
+        """The loop's wall time that is not the solvers computing."""
+        return loop - solvers
+
+    @staticmethod
+    def resumed_fields(state: dict):
+        return None             # the next exchange deposits its own
+
+
+class PipelinedExchange(Exchange):
+    """`coupling.order: pipelined`: the fluid's step k runs while LIGGGHTS integrates
+    interval k, both from the state at exchange k-1, so each solver waits only for the
+    slower one. The grains see the same fluid as in the sequential order (of the last
+    exchange); the fluid sees the grains one exchange later (their deposit from the end
+    of the interval before). The deposit follows the fluid step, with the new flow, and
+    the books of an interval close with the next fluid step: `balance` at exchange k is
+    interval k-1's. The explicit fluid drag only (checks.py says why)."""
+
+    STEPS = (("set_forces", "hand_forces"), ("fluid_submit", "submit_fluid"), ("dem", "advance_dem"),
+             ("dem_state", "gather_grains"), ("fluid", "collect_fluid"), ("to_mesh", "deposit"),
+             ("forces", "sample_forces"))
+
+    def submit_fluid(self, k: int) -> None:                 # 3, begun: on the last deposit
+        self.fluid.submit(k, self.fields)
+
+    def collect_fluid(self, k: int) -> None:                # 3, done
+        self.flow = self.fluid.collect(k)
+        self.balance = self.coupler.fluid_stepped(self.fields, self.flow)
+
+    @property
+    def pending(self):
+        return self.fields
+
+    @staticmethod
+    def coupler_seconds(loop: float, solvers: float, lap: PartClock) -> float:
+        """The solvers overlap: the wall time outside LIGGGHTS' interval and the wait for
+        the fluid (the work neither solver hides)."""
+        return loop - lap.total["dem"] - lap.total["fluid"]
+
+    @staticmethod
+    def resumed_fields(state: dict) -> CouplingFields:
+        names = [f.name for f in dataclasses.fields(CouplingFields)]
+        missing = [n for n in names if f"fields_{n}" not in state]
+        if missing:
+            raise SolverError("the checkpoint lacks the pipelined loop's deposited fields "
+                              f"({', '.join(missing)}); rerun with --fresh")
+        return CouplingFields(**{n: state[f"fields_{n}"] for n in names})
+
+
+EXCHANGES = {"sequential": Exchange, "pipelined": PipelinedExchange}
+
 
 class Cadence:
     """What happens between exchanges, each at its own interval: the records, the
@@ -167,7 +227,8 @@ class Cadence:
         if every and (k % every == 0 or k == self.n):    # the end too: a longer run goes on from it
             self.heartbeat.beat(self.cfg.coupling.timeout + 60, force=True)
             fluid_time = self.fluid.checkpoint(x.flow.drive)
-            self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows()})
+            self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows()},
+                           x.pending)
         if k % 10 == 0 or k == self.k0 + 1:     # two medians of 200: not each exchange
             self.dem.timeout = self.fluid.timeout = self.limits.current()
         self.heartbeat.beat(2 * self.dem.timeout + 10, force=k == self.k0 + 1)
@@ -219,8 +280,9 @@ def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: d
         frec = stack.enter_context(FluidRecorder(out / FLUID.file, cfg.output.particle_interval, grid, rows))
         records = (rec, frec, VtkWriter(out / "vtk", cfg.output.vtk_interval, grid))
         p = dem.state()
+        order = EXCHANGES[cfg.coupling.order]
         if resume:
-            k0, fields = coupler.restore(resume, p), None
+            k0, fields = coupler.restore(resume, p), order.resumed_fields(resume)
             forces = coupler.last
             if "dem_f" in resume:                   # the force arrays `run 0` recomputed
                 dem.restore_force_arrays({k: resume["dem_" + k] for k in ("ids", "f", "torque")})
@@ -228,7 +290,7 @@ def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: d
             k0 = 0
             fields = coupler.to_mesh(p, flow)           # forces for the first interval
             forces = coupler.particle_forces(p, flow)
-        x = Exchange(dem, fluid, coupler, cfg.coupling.dem_steps_per_exchange, p, flow, forces)
+        x = order(dem, fluid, coupler, cfg.coupling.dem_steps_per_exchange, p, flow, forces)
         x.fields = fields
         cadence = Cadence(cfg, heartbeat, dem, fluid, coupler, ckpt, records, k0)
         if not resume:
@@ -250,7 +312,7 @@ def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: d
                   "fluid_compute_seconds": fluid.compute_seconds - fluid0,
                   "solvers_seconds": solvers, "overhead_ratio": loop / solvers,
                   "seconds_per_exchange": loop / (n_x - k0),
-                  "coupler_seconds_per_exchange": (loop - solvers) / (n_x - k0),
+                  "coupler_seconds_per_exchange": x.coupler_seconds(loop, solvers, lap) / (n_x - k0),
                   # wall per exchange of each part of the loop; dem and fluid include
                   # the solvers' own compute (and, for fluid, the file exchange)
                   "parts_seconds_per_exchange": lap.per(n_x - k0)}

@@ -72,4 +72,6 @@ class CouplingFields:
     Us: np.ndarray       # (n, 3) volume-averaged particle velocity (for continuity)
     Ksl: np.ndarray      # (n,) implicit drag coefficient, kg m^-3 s^-1
     Fexp: np.ndarray     # (n, 3) explicit force on the fluid, N m^-3
+    # the part of Fexp from outside the exchange (kept out of the momentum books); not sent
+    external: np.ndarray | float = 0.0
 
