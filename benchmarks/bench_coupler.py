@@ -71,7 +71,7 @@ def timed(case: str, n: int, reps: int = 60) -> dict:
         fields = cp.to_mesh(p, flow)
         t1 = time.perf_counter()
         cp.fluid_stepped(fields, flow)
-        cp.particle_forces(p, flow)
+        cp.particle_forces(p, flow, fields)
         t2 = time.perf_counter()
         for key, val in (("to_mesh", t1 - t0), ("forces", t2 - t1), ("total", t2 - t0)):
             best[key] = min(best.get(key, np.inf), val)

@@ -1,6 +1,6 @@
 """Both solvers on MPI ranks, at the settings the cases use: Case 1a's settled bed, default
 scheme, 10 DEM steps per exchange (`bench_overhead`), with (DEM ranks, fluid ranks) =
-(1, 1), (2, 1), (1, 2) and (2, 2), library and files, and (1, 1) library in the
+(1, 1), (2, 1), (1, 2) and (2, 2), library and files, and (1, 1) and (2, 1) library in the
 pipelined order (`coupling.order`: the fluid's step alongside the grains' interval, so
 one rank each keeps both cores busy), one after the other in this process (the machine
 drifts: compare within one run); each beside LIGGGHTS alone on the same bed and DEM ranks.
@@ -30,7 +30,8 @@ ARRANGEMENTS = [("1+1 library", "library", 1, 1, "sequential"), ("1+1 files", "f
                 ("2+1 library", "library", 2, 1, "sequential"), ("2+1 files", "files", 2, 1, "sequential"),
                 ("1+2 library", "library", 1, 2, "sequential"), ("2+2 library", "library", 2, 2, "sequential"),
                 ("2+2 files", "files", 2, 2, "sequential"),
-                ("1+1 library pipelined", "library", 1, 1, "pipelined")]
+                ("1+1 library pipelined", "library", 1, 1, "pipelined"),
+                ("2+1 library pipelined", "library", 2, 1, "pipelined")]
 ONE_CORE = ("1+1 library", "1+1 files")     # one solver computes at a time
 
 

@@ -39,7 +39,7 @@ class Run:
         if coupler is None:
             flow = self.fluid.start()
             fields = self.coupler.to_mesh(p, flow)
-            forces = self.coupler.particle_forces(p, flow)
+            forces = self.coupler.particle_forces(p, flow, fields)
         else:
             flow, forces = self.fluid.state(k0), self.coupler.last
         self.x = EXCHANGES[cfg.coupling.order](self.dem, self.fluid, self.coupler,

@@ -114,9 +114,9 @@ def test_grains_that_move_with_the_fluid_put_no_drag_on_it(fluid_drag):
     dem, fluid, coupler = FakeDEM(cfg), SteadyFlow(g, flow), Coupler(cfg, g)
     dem.v = U[g.locate(dem.x)]
     p = dem.state()
-    coupler.to_mesh(p, flow)
+    fields = coupler.to_mesh(p, flow)
     x = Exchange(dem, fluid, coupler, cfg.coupling.dem_steps_per_exchange, p, flow,
-                 coupler.particle_forces(p, flow))
+                 coupler.particle_forces(p, flow, fields))
     for k in (1, 2, 3):
         x.run(k, PartClock(), AdaptiveTimeout(600.0))
         np.testing.assert_allclose(x.forces.u, x.p.v, rtol=0, atol=1e-12 * amp)   # no slip

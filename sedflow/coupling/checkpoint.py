@@ -21,7 +21,6 @@ put the old grains and flow under the new settings, so the run sets them aside
 """
 from __future__ import annotations
 
-import dataclasses
 import datetime
 import hashlib
 import json
@@ -95,8 +94,8 @@ class Checkpoint:
         meta = {"k": k, "fluid_time": fluid_time, "dem_step": int(dem.state().step), "records": records,
                 **coupler.books.saved()}
         arrays = dem.force_arrays()          # what the next advance's first half-kick uses
-        kept = {f"fields_{f.name}": np.asarray(getattr(pending, f.name))
-                for f in dataclasses.fields(pending)} if pending is not None else {}
+        kept = {f"fields_{name}": np.asarray(getattr(pending, name))
+                for name in pending.SAVED} if pending is not None else {}
         np.savez(tmp / "state.npz", eps_s=coupler.eps_s, meta=json.dumps(meta), **coupler.last.saved(),
                  **({} if arrays is None else {f"dem_{k}": v for k, v in arrays.items()}), **kept)
         files = {f.name: f.stat().st_size for f in tmp.iterdir()}

@@ -19,7 +19,18 @@ from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.models import drag as drag_laws
 from sedflow.models import forces as force_models
 
-__all__ = ["Coupler", "Forces", "MomentumBooks"]
+__all__ = ["Coupler", "Forces", "MomentumBooks", "Pairing"]
+
+
+@dataclass
+class Pairing:
+    """What a deposit (step 2) hands to the forces that follow it (steps 4-5), per grain."""
+    W: object              # deposit weights (sample with them: the adjoint)
+    Ws: object             # the configured sampling's weights (W itself for the adjoint)
+    K: np.ndarray          # (n,) drag coefficient, kg/s
+    explicit: np.ndarray   # (n, 3) N, all non-drag fluid forces
+    to_fluid: np.ndarray   # (n, 3) N, the part of `explicit` whose reaction the fluid takes
+    u_paired: np.ndarray | None   # the U the fluid's explicit drag paired with; None: implicit
 
 
 @dataclass
@@ -110,20 +121,18 @@ class Coupler:
         self.dt = cfg.exchange_interval
         self.eps_s = np.zeros(grid.ncells)   # last deposited solid fraction
         self.last: Forces | None = None      # forces of the interval just run
-        self._W = self._Ws = self._K = self._explicit = self._to_fluid = self._u_paired = None
         self.books = MomentumBooks()
         # y periodic with no frozen grains (a suspension; the config allows only that or a
         # fixed bed): no wall carries the mixture's weight
         self.balance_weight = bool(cfg.domain.periodic[1]) and cfg.particles.frozen_layers == 0
 
-    def _at_grains(self, field):
-        """Fluid field at the grains of the last `to_mesh`, as the configured sampling sees it."""
-        return (self.sampler or self.avg).sample(self._Ws, field)
+    def _at_grains(self, Ws, field):
+        """Fluid field at the grains of weights Ws, as the configured sampling sees it."""
+        return (self.sampler or self.avg).sample(Ws, field)
 
-    def sample(self, W, flow: FluidState, p) -> force_models.FluidAtParticles:
-        self._Ws = W if self.sampler is None else self.sampler.weights(p.x, p.radius)
+    def sample(self, W, Ws, flow: FluidState, p) -> force_models.FluidAtParticles:
         # each field apart: contiguous (n, 3) results, and no (ncells, 12) copy to join them
-        at = [self._at_grains(f) for f in (flow.U, flow.gradP, flow.vorticity, flow.DUDt)]
+        at = [self._at_grains(Ws, f) for f in (flow.U, flow.gradP, flow.vorticity, flow.DUDt)]
         eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
         dvdt = None if self.last is None or not self._needs_dvdt else (p.v - self.last.v) / self.dt
         return force_models.FluidAtParticles(*at, eps_f, dvdt)
@@ -157,7 +166,8 @@ class Coupler:
         d = 2 * p.radius
         vp = force_models.volume(d)
         W = self.avg.weights(p.x, p.radius)
-        at_p = self.sample(W, flow, p)
+        Ws = W if self.sampler is None else self.sampler.weights(p.x, p.radius)
+        at_p = self.sample(W, Ws, flow, p)
         K = self.drag.coefficient(force_models.norm(at_p.U - p.v), d, at_p.eps_f,
                                   self.props.rho, self.props.nu, vp)
         if self.cfg.coupling.model == "B":
@@ -212,10 +222,9 @@ class Coupler:
         external = reduce(np.add, outside) if outside else 0.0
         if outside:
             Fexp = Fexp + external
-        self._u_paired = at_p.U if explicit_drag else None
         self.eps_s = eps_s
-        self._W, self._K, self._explicit, self._to_fluid = W, K, explicit, to_fluid
-        return CouplingFields(eps_s, Us, Ksl, Fexp, external)
+        pairing = Pairing(W, Ws, K, explicit, to_fluid, at_p.U if explicit_drag else None)
+        return CouplingFields(eps_s, Us, Ksl, Fexp, external, pairing)
 
     def _weight_balance(self, moving: np.ndarray, vp: np.ndarray, eps_s: np.ndarray):
         """The mean pressure gradient G (N/m^3, against gravity) that carries the submerged
@@ -241,13 +250,15 @@ class Coupler:
         eps_s = np.minimum(eps_s, self.cfg.coupling.eps_s_max)
         return (-self.props.rho * G) * eps_s[:, None] * np.asarray(self.cfg.fluid.flow_direction)
 
-    def particle_forces(self, p, flow: FluidState) -> Forces:
+    def particle_forces(self, p, flow: FluidState, fields: CouplingFields) -> Forces:
         """Steps 4-5: drag toward the new fluid velocity (as configured: the adjoint of
-        the deposit, or an unsmoothed sample), with the K the fluid used implicitly."""
+        the deposit, or an unsmoothed sample), with the K the fluid used implicitly, on
+        the pairing of the deposit `fields` (of the grains p)."""
+        pr = fields.pairing
         # what the fluid paired its drag with: the new U (implicit) or the old (explicit)
-        u_adj = self.avg.sample(self._W, flow.U) if self._u_paired is None else self._u_paired
-        u = u_adj if self.sampler is None else self._at_grains(flow.U)
-        self.last = Forces(self._K, u, u_adj, p.v, p.x, self._explicit, self._to_fluid)
+        u_adj = self.avg.sample(pr.W, flow.U) if pr.u_paired is None else pr.u_paired
+        u = u_adj if self.sampler is None else self._at_grains(pr.Ws, flow.U)
+        self.last = Forces(pr.K, u, u_adj, p.v, p.x, pr.explicit, pr.to_fluid)
         return self.last
 
     def restore(self, state: dict, p) -> int:

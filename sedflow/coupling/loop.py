@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import dataclasses
 import json
 import sys
 import time
@@ -135,7 +134,7 @@ class Exchange:
         self.balance = self.coupler.fluid_stepped(self.fields, self.flow)
 
     def sample_forces(self, k: int) -> None:                # 4, 5
-        self.forces = self.coupler.particle_forces(self.p, self.flow)
+        self.forces = self.coupler.particle_forces(self.p, self.flow, self.fields)
 
     def run(self, k: int, lap: PartClock, limits: AdaptiveTimeout) -> None:
         """The steps of exchange k, each timed; the solvers' times feed their timeouts."""
@@ -192,7 +191,7 @@ class PipelinedExchange(Exchange):
 
     @staticmethod
     def resumed_fields(state: dict) -> CouplingFields:
-        names = [f.name for f in dataclasses.fields(CouplingFields)]
+        names = CouplingFields.SAVED
         missing = [n for n in names if f"fields_{n}" not in state]
         if missing:
             raise SolverError("the checkpoint lacks the pipelined loop's deposited fields "
@@ -289,7 +288,7 @@ def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: d
         else:
             k0 = 0
             fields = coupler.to_mesh(p, flow)           # forces for the first interval
-            forces = coupler.particle_forces(p, flow)
+            forces = coupler.particle_forces(p, flow, fields)
         x = order(dem, fluid, coupler, cfg.coupling.dem_steps_per_exchange, p, flow, forces)
         x.fields = fields
         cadence = Cadence(cfg, heartbeat, dem, fluid, coupler, ckpt, records, k0)

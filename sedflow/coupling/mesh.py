@@ -67,11 +67,17 @@ class Grid:
 
 @dataclass
 class CouplingFields:
-    """What the fluid receives each exchange (per cell, OpenFOAM order)."""
+    """One deposit: what the fluid receives each exchange (per cell, OpenFOAM order), and
+    what stays with the coupler (not sent): the part of Fexp outside the momentum books
+    and the pairing the forces of the next interval are made with."""
     eps_s: np.ndarray    # (n,)
     Us: np.ndarray       # (n, 3) volume-averaged particle velocity (for continuity)
     Ksl: np.ndarray      # (n,) implicit drag coefficient, kg m^-3 s^-1
     Fexp: np.ndarray     # (n, 3) explicit force on the fluid, N m^-3
-    # the part of Fexp from outside the exchange (kept out of the momentum books); not sent
-    external: np.ndarray | float = 0.0
+    external: np.ndarray | float = 0.0     # the part of Fexp from outside the books
+    pairing: object = None                 # sedflow.coupling.coupler.Pairing
+
+    # what a checkpoint keeps of a deposit the fluid has not stepped with yet (the pairing
+    # has made its forces already)
+    SAVED = ("eps_s", "Us", "Ksl", "Fexp", "external")
 
