@@ -166,3 +166,17 @@ def test_the_fluid_sees_the_grains_of_the_orders_exchange(order, lag):
         np.testing.assert_allclose(fields.eps_s, eps, rtol=1e-12, atol=1e-15)
         other = avg.deposit(avg.weights(positions[step - 1 + lag], r), vp[:, None])[:, 0]
         assert np.abs(fields.eps_s - other).max() > 1e-9            # the orders differ
+
+
+@pytest.mark.parametrize("forces, sampled", [
+    (["buoyancy"], {"U"}),
+    (["pressure_gradient", "buoyancy", "lift"], {"U", "gradP", "vorticity"}),
+    (["buoyancy", "added_mass"], {"U", "DUDt"}),
+])
+def test_the_coupler_samples_what_the_forces_read(forces, sampled):
+    cfg = case(forces=forces)
+    coupler = Coupler(cfg, grid(cfg))
+    dem, fluid = FakeDEM(cfg), FakeFluid(grid(cfg))
+    coupler.to_mesh(dem.state(), fluid.start())
+    at = coupler.sample(*(2 * [coupler.avg.weights(dem.x, dem.radius)]), fluid.start(), dem.state())
+    assert {k for k in ("U", "gradP", "vorticity", "DUDt") if getattr(at, k) is not None} == sampled

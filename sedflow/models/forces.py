@@ -22,11 +22,11 @@ register = registrar(FORCES)
 
 @dataclass
 class FluidAtParticles:
-    """Fluid quantities sampled at particle positions."""
+    """Fluid quantities sampled at particle positions (None: no chosen force needs it)."""
     U: np.ndarray          # (n, 3) m/s
-    gradP: np.ndarray      # (n, 3) Pa/m, dynamic pressure (hydrostatic part removed)
-    vorticity: np.ndarray  # (n, 3) 1/s
-    DUDt: np.ndarray       # (n, 3) m/s^2
+    gradP: np.ndarray | None      # (n, 3) Pa/m, dynamic pressure (hydrostatic part removed)
+    vorticity: np.ndarray | None  # (n, 3) 1/s
+    DUDt: np.ndarray | None       # (n, 3) m/s^2
     eps_f: np.ndarray      # (n,)
     dvdt: np.ndarray | None = None   # (n, 3) the grains' own mean acceleration, last interval
 
@@ -41,6 +41,7 @@ class FluidProps:
 class Force:
     name = "?"
     to_fluid = True
+    needs: tuple[str, ...] = ()     # the fluid fields beyond U it reads (FluidAtParticles)
 
     def __call__(self, d: np.ndarray, v: np.ndarray, fluid: FluidAtParticles,
                  props: FluidProps, vp: np.ndarray | None = None) -> np.ndarray:
@@ -84,6 +85,7 @@ class Buoyancy(Force):
 class PressureGradient(Force):
     """Dynamic part of -Vp grad(p) (SediFoam's particlePressureGrad)."""
     to_fluid = False
+    needs = ("gradP",)
 
     def __call__(self, d, v, fluid, props, vp=None):
         return -(volume(d) if vp is None else vp)[:, None] * fluid.gradP
@@ -96,6 +98,7 @@ class SaffmanLift(Force):
     omega = curl U_f. (The printed Eq. 4 lacks the 1/sqrt|omega|: its units are not N.)
     A grain slower than a shear flow that grows upward is lifted."""
     CL = 1.6
+    needs = ("vorticity",)
 
     def __call__(self, d, v, fluid, props, vp=None):
         w = fluid.vorticity
@@ -113,6 +116,7 @@ class AddedMass(Force):
     (the fixed point a = (F + c DU/Dt - c a)/m converges for c/m < 1), which the case
     config checks; for sediment (rho_p/rho_f = 2.5) the factor is 0.2."""
     CADD = 0.5
+    needs = ("DUDt",)
 
     def __call__(self, d, v, fluid, props, vp=None):
         dvdt = np.zeros_like(v) if fluid.dvdt is None else fluid.dvdt
