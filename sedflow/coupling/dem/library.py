@@ -329,11 +329,14 @@ class LibraryTransport(DEMTransport):
 
 def _wait(comm) -> None:
     """Until rank 0 makes its next call, without holding a core through the fluid's turn
-    (MPI's blocking calls poll at 100 %): test a barrier, sleeping 10 us to 1 ms between."""
+    (MPI's blocking calls poll at 100 %): test a barrier, sleeping 10 us to 0.2 ms between.
+    The longest sleep is the wake-up latency of the first call after the fluid's turn:
+    at 1 ms, set_forces on 2 + 2 ranks took 1.44-1.52 ms an exchange, at 0.2 ms 0.96-1.06,
+    the fluid's turn no slower (16.8-17.0 ms against 16.9-17.9; bench_parallel's 2+2 bed)."""
     req, pause = comm.Ibarrier(), 0.0
     while not req.Test():
         time.sleep(pause)
-        pause = min(2 * pause + 1e-5, 1e-3)
+        pause = min(2 * pause + 1e-5, 2e-4)
 
 
 def serve(comm) -> None:
