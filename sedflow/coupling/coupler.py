@@ -109,9 +109,8 @@ class Coupler:
         self.drag = drag_laws.make(cfg.coupling.drag)
         self.forces = force_models.make(cfg.coupling.forces)
         self.props = force_models.FluidProps(cfg.fluid.rho, cfg.fluid.nu, cfg.gravity)
-        self._needs_dvdt = any(isinstance(f, force_models.AddedMass) for f in self.forces)
-        # the fields sampled at the grains: U, and what the chosen forces read
-        self._sampled = {"U"}.union(*(f.needs for f in self.forces))
+        # what the chosen forces read (FluidAtParticles): U always, the rest as they need
+        self._reads = {"U"}.union(*(f.needs for f in self.forces))
         av = cfg.coupling.averaging
         bandwidth = ([b * cfg.particles.diameter for b in av.bandwidth]
                      if av.smoothing == "diffusion" else None)
@@ -134,10 +133,10 @@ class Coupler:
 
     def sample(self, W, Ws, flow: FluidState, p) -> force_models.FluidAtParticles:
         # each field apart: contiguous (n, 3) results, and no (ncells, 12) copy to join them
-        at = {name: self._at_grains(Ws, getattr(flow, name)) if name in self._sampled else None
+        at = {name: self._at_grains(Ws, getattr(flow, name)) if name in self._reads else None
               for name in ("U", "gradP", "vorticity", "DUDt")}
         eps_f = 1.0 - np.minimum(W @ self.eps_s, self.cfg.coupling.eps_s_max)
-        dvdt = None if self.last is None or not self._needs_dvdt else (p.v - self.last.v) / self.dt
+        dvdt = None if self.last is None or "dvdt" not in self._reads else (p.v - self.last.v) / self.dt
         return force_models.FluidAtParticles(**at, eps_f=eps_f, dvdt=dvdt)
 
     def close_interval(self, p) -> np.ndarray:

@@ -41,7 +41,7 @@ class FluidProps:
 class Force:
     name = "?"
     to_fluid = True
-    needs: tuple[str, ...] = ()     # the fluid fields beyond U it reads (FluidAtParticles)
+    needs: tuple[str, ...] = ()     # what it reads of FluidAtParticles beyond U and eps_f
 
     def __call__(self, d: np.ndarray, v: np.ndarray, fluid: FluidAtParticles,
                  props: FluidProps, vp: np.ndarray | None = None) -> np.ndarray:
@@ -116,7 +116,7 @@ class AddedMass(Force):
     (the fixed point a = (F + c DU/Dt - c a)/m converges for c/m < 1), which the case
     config checks; for sediment (rho_p/rho_f = 2.5) the factor is 0.2."""
     CADD = 0.5
-    needs = ("DUDt",)
+    needs = ("DUDt", "dvdt")
 
     def __call__(self, d, v, fluid, props, vp=None):
         dvdt = np.zeros_like(v) if fluid.dvdt is None else fluid.dvdt
