@@ -84,6 +84,9 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
     eps_bed = float(np.mean([bed_solid_fraction(yk, r, dp, lx, lz) for yk in heights]))
     hb = bed_height(yc, eps)
     hf = ly - hb
+    # no definition of hm reaches below the deepest bottom of a grain that can move (the
+    # frozen layers' top): hm's largest value in this bed
+    hm_bound = hb - float(np.min(heights[:, mob] - r[mob]))
 
     with h5py.File(FLUID.path(run_dir)) as h5:
         tf, y_f, y_edges = h5[FLUID.time][:], h5[FLUID.y][:], h5[FLUID.y_edges][:]
@@ -106,7 +109,7 @@ def analyse_case1(run_dir: Path, t_start: float | None = None, bin_width: float 
             "t_start": float(t[window][0]), "t_end": float(t[window][-1]), "t_record_end": float(t[-1]),
             "qp_mean": qp_mean, "qp_std": qp_std, "qp_err": qp_err,
             "qp_drift": float((qp_blocks[-1] - qp_blocks[0]) / qp_mean) if qp_mean else 0.0,
-            **{k: ml[k] for k in ("hm", "hm_err", "hm_ku2014", "hm_ku2014_err")},
+            **{k: ml[k] for k in ("hm", "hm_err", "hm_ku2014", "hm_ku2014_err")}, "hm_bound": hm_bound,
             "drag_clear_fluid_fraction": clear_fluid_drag_fraction(y_edges, drag, yc, eps),
             "hb": hb, "hf": hf, "eps_bed": eps_bed,
             "hb_excess": bed_top_excess(hb, r, lx, lz, eps_bed),
@@ -126,6 +129,7 @@ def metrics_from_analysis(a: dict, row: dict | None) -> dict:
     s = a["scalars"]
     dp, phi = s["dp"], s["phi_pois"]
     qvd = s["q_visc_D"]
+    bound = {"bound": s["hm_bound"] / dp} if "hm_bound" in s else {}     # series of before it: none
     out = {
         **({"phi_pois": metric(phi, row["phi_pois"], 0.25, "-", report_only=True)} if row else {}),
         "simulated_time": metric(s["t_record_end"], CASE1_DURATION[0], 0.01, "s",
@@ -135,10 +139,10 @@ def metrics_from_analysis(a: dict, row: dict | None) -> dict:
                                  window=[s["t_start"], s["t_end"]], phi_pois=phi,
                                  reference_source="1.66 Phi_Pois^3.08 at the measured Phi_Pois"),
         "hm_over_dp": metric(s["hm"] / dp, float(hm_regression(phi)), 0.25, "-", phi_pois=phi,
-                             stderr=s["hm_err"] / dp,
+                             stderr=s["hm_err"] / dp, **bound,
                              reference_source="38.01 Phi_Pois^2.03 at the measured Phi_Pois"),
         "hm_over_dp_ku2014": metric(s["hm_ku2014"] / dp, float(hm_regression(phi)), 0.25, "-",
-                                    phi_pois=phi, stderr=s["hm_ku2014_err"] / dp, report_only=True,
+                                    phi_pois=phi, stderr=s["hm_ku2014_err"] / dp, report_only=True, **bound,
                                     reference_source="38.01 Phi_Pois^2.03; hm of <up,x>(y), mobile_layer"),
         "eps_bed_abs": metric(s["eps_bed"], row["eps_bed"] if row else 0.60, 0.03, "-", absolute=True,
                               **({} if row else {"report_only": True})),

@@ -28,7 +28,7 @@ import numpy as np
 
 from sedflow.analysis.metrics import metric
 from sedflow.analysis.profiles import solid_fraction_profile
-from sedflow.analysis.references import MOVING_THRESHOLD, REGRESSIONS
+from sedflow.analysis.references import MOVING_THRESHOLD, REGRESSIONS, hm_regression
 
 __all__ = ["HM_EXPONENT_TOLERANCE", "case1_series_metrics", "fit_exponent", "mobile_layer",
            "mobile_layer_thickness", "mobile_layer_thickness_ku2014", "moving_fraction_profile",
@@ -142,10 +142,16 @@ def case1_series_metrics(cases: list[dict]) -> dict:
     """Metrics of a Case 1 series as a whole, from the `read_series` outputs of its cases:
     hm_over_dp_fit_exponent (the held hm, against the regression's 2.03, +-20 %), and
     hm_over_dp_ku2014_fit_exponent (reported only) where every case has it. Each carries
-    the cases it fits; none with fewer than two distinct Phi_Pois."""
+    the cases it fits, and `regression_beyond_bed`, the cases whose regression value exceeds
+    their hm_bound (where every case has it); none with fewer than two distinct Phi_Pois."""
     names = [c["name"] if "name" in c else c["case"] for c in cases]
     phi = [c["scalars"]["phi_pois"] for c in cases]
     out = {}
+    # the cases whose regression value lies deeper than any grain can move (hm_bound):
+    # no thickness under the interface reaches it there
+    beyond = ({"regression_beyond_bed": [n for n, p, c in zip(names, phi, cases)
+                                          if hm_regression(p) * c["scalars"]["dp"] > c["scalars"]["hm_bound"]]}
+              if cases and all("hm_bound" in c["scalars"] for c in cases) else {})
     for key, name, only in (("hm", "hm_over_dp_fit_exponent", False),
                             ("hm_ku2014", "hm_over_dp_ku2014_fit_exponent", True)):
         if not cases or not all(key in c["scalars"] for c in cases):
@@ -153,7 +159,7 @@ def case1_series_metrics(cases: list[dict]) -> dict:
         b = fit_exponent(phi, [c["scalars"][key] / c["scalars"]["dp"] for c in cases])
         if math.isfinite(b):
             out[name] = metric(b, REGRESSIONS["hm_over_dp"]["exponent"], HM_EXPONENT_TOLERANCE, "-",
-                               cases=names, report_only=only,
+                               cases=names, report_only=only, **beyond,
                                reference_source="38.01 Phi_Pois^2.03 (K&U 2014b): least squares "
                                                 "of log hm/dp on log Phi_Pois")
     return out

@@ -203,6 +203,10 @@ def test_analyse_case1_on_a_synthetic_run(tmp_path):
     assert s["h_star"] == pytest.approx(known["h_star"], rel=1e-3)
     # moving grains fill the top two layers: hm = hb - their bottom, to one bin (dp/10)
     assert s["hm"] == pytest.approx(known["hb"] - known["hm_bottom"], abs=0.1 * DP)
+    # the frozen bottom layer's top (1 dp) is as deep as any layer can reach
+    assert s["hm_bound"] == pytest.approx(s["hb"] - 1.0 * DP, rel=1e-12)
+    m = c1.metrics_from_analysis(a, None)
+    assert m["hm_over_dp"]["bound"] == m["hm_over_dp_ku2014"]["bound"] == pytest.approx(s["hm_bound"] / DP)
     assert s["phi_pois"] == pytest.approx(
         numbers.shields_poiseuille(s["re_bulk"], s["Ga"], DP, s["hf"]))
 

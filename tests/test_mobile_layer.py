@@ -115,6 +115,10 @@ def test_case1_series_metrics():
     ku = m["hm_over_dp_ku2014_fit_exponent"]
     assert ku["value"] == pytest.approx(1.0) and not ku["pass"] and ku["report_only"]
     assert ku["cases"] == ["case1a", "case1b", "case1c"]
+    assert "regression_beyond_bed" not in ku                # no case has hm_bound
+    for c, bound in zip(cases, (10.0, 10.0, 3.0)):     # 1c: 38.01*0.43^2.03 * dp 2 = 13.7 > 3
+        c["scalars"]["hm_bound"] = bound
+    assert ml.case1_series_metrics(cases)["hm_over_dp_fit_exponent"]["regression_beyond_bed"] == ["case1c"]
     del cases[0]["scalars"]["hm_ku2014"]                # a series written before up_x
     assert set(ml.case1_series_metrics(cases)) == {"hm_over_dp_fit_exponent"}
     assert ml.case1_series_metrics(cases[:1]) == {}
