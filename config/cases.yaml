@@ -124,14 +124,6 @@ cases:
   # the grains one exchange later) against the sequential default: it must hold 1b's
   # flux, hm and hf within their block errors
   conv1b_pipelined: {extends: _conv1b, coupling: {order: pipelined}}
-  # 1d's implicit drag at one DEM step per exchange with the DEM step (and so the CFD step
-  # and the exchange) halved: does its held hm keep converging toward the explicit answer
-  # (24 % above it at 1 step of the default DEM step)? 0.5 s, laminar window 0.25-0.5 s.
-  conv1d_implicit_n1_dem2: {extends: _conv1d, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 1, end_time: 0.5},
-                            dem: {timestep: 2.151797151168794e-06}}
-  # its explicit comparator with the same halved DEM step (10 steps per exchange)
-  conv1d_explicit_n10_dem2: {extends: _conv1d, coupling: {fluid_drag: explicit, end_time: 0.5},
-                             dem: {timestep: 2.151797151168794e-06}}
   # The Case 1 series at 1 s (REDUCED: statistics over 0.5-1 s, not the paper's 1.5-3 s),
   # run to keep the grains' records that the KU2014b reading of hm needs (the committed
   # 3 s runs did not keep them); 1b and 1d at 1 s are conv1b_explicit_n10 and
