@@ -86,10 +86,14 @@ def liggghts_log_version(log: Path) -> str | None:
     return None
 
 
-def run_info(runs_dir: Path, case: str) -> dict:
-    """Wall times (output/timing.json) and the LIGGGHTS version of runs_dir/<case>."""
+def run_info(runs_dir: Path, case: str, results_dir: Path | None = None) -> dict:
+    """Wall times (output/timing.json) and the LIGGGHTS version of runs_dir/<case>; the
+    timing falls back to results_dir/<case>/timing.json, the copy that publishing keeps
+    (docs/validation), so a report made from the published results alone shows them."""
     run = Path(runs_dir) / case
     timing_file = run / "output" / "timing.json"
+    if not timing_file.is_file() and results_dir is not None:
+        timing_file = Path(results_dir) / case / "timing.json"
     timing = json.loads(timing_file.read_text()) if timing_file.is_file() else {}
     return {"case": case, "liggghts": liggghts_log_version(run / "dem" / "log.liggghts"),
             **{k: timing.get(k) for k in TIMING_KEYS}, "has_timing": bool(timing)}
@@ -140,7 +144,7 @@ def make_report(results_dir: Path, out_html: Path, runs_dir: Path = "runs",
     rows = collect_metrics(results_dir) + series_rows(results_dir)
     cases = sorted(d.name for d in results_dir.glob("*")
                    if any((d / f).is_file() for f in ("metrics.json", "series.h5", "timing.json")))
-    runs = [run_info(Path(runs_dir), c) for c in cases]
+    runs = [run_info(Path(runs_dir), c, results_dir) for c in cases]
     with tempfile.TemporaryDirectory() as tmp:
         fig_dir = Path(figures_dir) if figures_dir else Path(tmp)
         if not figures_dir:

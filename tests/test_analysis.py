@@ -310,6 +310,11 @@ def test_report_with_only_settling(tmp_path):
                                "pass": True}}))
     html = make_report(tmp_path / "results", tmp_path / "r.html", runs_dir=tmp_path / "runs").read_text()
     assert "1 of 1 metrics pass" in html and "No figures" in html and "<img" not in html
+    assert "86.25" not in html
+    # published results alone (no run folders): the wall times come from their timing.json copy
+    (res / "timing.json").write_text(json.dumps({"loop_wall_seconds": 86.25, "total_wall_seconds": 90.5}))
+    html = make_report(tmp_path / "results", tmp_path / "r.html", runs_dir=tmp_path / "runs").read_text()
+    assert "86.25" in html and "90.5" in html
 
 
 def test_solid_fraction_profile_matches_dense_evaluation():
