@@ -84,32 +84,23 @@ cases:
     coupling: {scheme: sedifoam}
 
   # Case 1's convergence study (`snakemake convergence`; docs/validation/convergence/): 1b
-  # and 1d for 1 s (statistics over 0.5-1 s), the default scheme with the fluid drag
-  # explicit (the scheme's) and implicit, each at 10, 5, 2, 1 DEM steps per exchange (the
-  # CFD step is the exchange), at 10 with the CFD step halved (two fluid steps per
-  # exchange: the DEM step tc/50, 4.3036e-6 s, times 5) and at 10 with Ny doubled. The
-  # implicit drag's halved CFD step and doubled Ny are at 5 DEM steps per exchange: at 10
-  # its settled bed does not stay at rest in still water (`sedflow bed-check case1b DIR
-  # --set coupling.fluid_drag=implicit`: 0.019 m/s; 1.1e-8 m/s at 5; the explicit 6e-10
-  # at 10), and its 1 s runs at 10 lose grains within 0.016 s.
+  # and 1d for 1 s (statistics over 0.5-1 s), the default scheme with its explicit fluid
+  # drag at 10, 5, 2, 1 DEM steps per exchange (the CFD step is the exchange), at 10 with
+  # the CFD step halved (two fluid steps per exchange: the DEM step tc/50, 4.3036e-6 s,
+  # times 5) and at 10 with Ny doubled. The implicit drag's members are gone: the input
+  # check refuses it for a bed, on what they measured (committed in convergence/: at 10
+  # DEM steps per exchange the settled bed does not stay at rest, and on 1d at 2 and 1 it
+  # converged to twice the explicit flux).
   _conv1b: {extends: case1b, coupling: {end_time: 1.0}}
   _conv1d: {extends: case1d, coupling: {end_time: 1.0}}
   conv1b_explicit: {extends: _conv1b, coupling: {fluid_drag: explicit},
                     sweep: {coupling.dem_steps_per_exchange: [10, 5, 2, 1]}, sweep_label: n}
-  conv1b_implicit: {extends: _conv1b, coupling: {fluid_drag: implicit},
-                    sweep: {coupling.dem_steps_per_exchange: [10, 5, 2, 1]}, sweep_label: n}
   conv1d_explicit: {extends: _conv1d, coupling: {fluid_drag: explicit},
                     sweep: {coupling.dem_steps_per_exchange: [10, 5, 2, 1]}, sweep_label: n}
-  conv1d_implicit: {extends: _conv1d, coupling: {fluid_drag: implicit},
-                    sweep: {coupling.dem_steps_per_exchange: [10, 5, 2, 1]}, sweep_label: n}
   conv1b_explicit_dt2: {extends: _conv1b, coupling: {fluid_drag: explicit}, fluid: {timestep: 2.151797151168794e-05}}
-  conv1b_implicit_dt2: {extends: _conv1b, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 5}, fluid: {timestep: 1.075898575584397e-05}}
   conv1d_explicit_dt2: {extends: _conv1d, coupling: {fluid_drag: explicit}, fluid: {timestep: 2.151797151168794e-05}}
-  conv1d_implicit_dt2: {extends: _conv1d, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 5}, fluid: {timestep: 1.075898575584397e-05}}
   conv1b_explicit_ny2: {extends: _conv1b, coupling: {fluid_drag: explicit}, domain: {cells: [16, 200, 4]}}
-  conv1b_implicit_ny2: {extends: _conv1b, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 5}, domain: {cells: [16, 200, 4]}}
   conv1d_explicit_ny2: {extends: _conv1d, coupling: {fluid_drag: explicit}, domain: {cells: [16, 200, 4]}}
-  conv1d_implicit_ny2: {extends: _conv1d, coupling: {fluid_drag: implicit, dem_steps_per_exchange: 5}, domain: {cells: [16, 200, 4]}}
   # The paper's remaining model terms on 1b (members of the study), each one change
   # against the 1 s default (conv1b_explicit_n10): added mass (Cadd 0.5, the fluid's DU/Dt
   # and the grain's lagged acceleration), eps_f G for the driving gradient (lammpsFoam's

@@ -105,8 +105,9 @@ def test_through_extends_the_nearer_layer_wins(tmp_path):
 
 
 def test_overrides_and_sweeps_are_layers_above_the_entry(tmp_path):
-    assert load_case(CAT_PATH, "case1a", {"coupling": {"fluid_drag": "implicit"}}).coupling.fluid_drag == "implicit"
-    named = load_case(CAT_PATH, "case1a", {"coupling": {"scheme": "sun_xiao_2016"}}).coupling
+    assert load_case(CAT_PATH, "cloud", {"coupling": {"fluid_drag": "implicit"}}).coupling.fluid_drag == "implicit"
+    # (its implicit drag is refused for a bed: the override's own fluid_drag wins over the scheme's)
+    named = load_case(CAT_PATH, "case1a", {"coupling": {"scheme": "sun_xiao_2016", "fluid_drag": "explicit"}}).coupling
     assert (named.model, named.averaging.bandwidth, named.averaging.confine) == ("B", (4.0, 2.0, 4.0), False)
     f = catalogue(tmp_path, {"s": {"extends": "case1a", "sweep": {"coupling.scheme": ["sedifoam", "sedifoam_confined"]}}})
     assert [load_case(f, f"s_scheme{n}").coupling.averaging.confine for n in ("sedifoam", "sedifoam_confined")] == [False, True]

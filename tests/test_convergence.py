@@ -3,6 +3,8 @@ solver settings reaching system/fvSolution."""
 import json
 from pathlib import Path
 
+import yaml
+
 from sedflow.analysis.convergence import convergence_rows, markdown
 from sedflow.case import render
 from sedflow.config import load_case
@@ -17,6 +19,19 @@ def _metrics(results: Path, case: str, qp: float, hm: float) -> None:
     (results / case / "metrics.json").write_text(json.dumps(m))
 
 
+def _with_implicit(tmp_path) -> Path:
+    """The catalogue plus 1b-named implicit members on grains placed at random: the input
+    check refuses the implicit drag for a bed, and the table still compares treatments."""
+    doc = yaml.safe_load(CATALOGUE.read_text())
+    doc["cases"]["conv1b_implicit"] = {
+        "extends": "_conv1b", "coupling": {"fluid_drag": "implicit"},
+        "particles": {"placement": {"kind": "random", "region": [0, 0.016, 0, 0.016, 0, 0.008]}},
+        "sweep": {"coupling.dem_steps_per_exchange": [10, 5]}, "sweep_label": "n"}
+    path = tmp_path / "cases.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
 def test_rows_compare_each_run_with_its_reference_and_the_treatments(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs"
     _metrics(results, "conv1b_explicit_n10", 0.030, 3.0)
@@ -27,7 +42,7 @@ def test_rows_compare_each_run_with_its_reference_and_the_treatments(tmp_path):
         json.dumps({"type": "DEMError", "message": "grains were lost: 9341 -> 5646; LIGGGHTS log: x"}))
     cases = ["conv1b_explicit_n10", "conv1b_explicit_n5", "conv1b_implicit_n10", "conv1b_implicit_n5",
              "conv1b_explicit_n2"]
-    rows = {r["case"]: r for r in convergence_rows(CATALOGUE, results, runs, cases)}
+    rows = {r["case"]: r for r in convergence_rows(_with_implicit(tmp_path), results, runs, cases)}
     assert rows["conv1b_explicit_n5"]["dem_steps"] == 5 and rows["conv1b_explicit_n5"]["drag"] == "explicit"
     assert abs(rows["conv1b_explicit_n5"]["vs_reference"]["qp_over_qviscD"] - 1.1) < 1e-12
     ie = rows["conv1b_implicit_n5"]["implicit_over_explicit"]

@@ -103,6 +103,9 @@ BAD = [
     ("settling", {"coupling.fluid_drag": "semi"}, "coupling.fluid_drag"),
     ("settling", {"coupling.order": "parallel"}, "coupling.order"),
     ("settling", {"coupling.order": "pipelined", "coupling.fluid_drag": "implicit"}, "coupling.order"),
+    ("case1a", {"coupling.fluid_drag": "implicit"}, "coupling.fluid_drag"),      # a bed: measured on 1d
+    ("seeded", {"coupling.fluid_drag": "implicit", "coupling.dem_steps_per_exchange": 2},
+     "coupling.fluid_drag"),
     ("settling", {"coupling.eps_s_max": 1.2}, "coupling.eps_s_max"),
     ("settling", {"coupling.timeout": 0}, "coupling.timeout"),
     ("settling", {"coupling.averaging.weights": "spheres"}, "coupling.averaging.weights"),

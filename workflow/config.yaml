@@ -3,16 +3,13 @@ catalogue: config/cases.yaml
 scale: laptop          # laptop | paper
 case1_series: [case1a, case1b, case1c, case1d, case1e, case1f, case1g]
 # Case 1's convergence study (`snakemake convergence`; catalogue entries conv1b_*, conv1d_*):
-# 1 s runs of 1b and 1d, both fluid-drag treatments, the exchange interval, CFD step and Ny
+# 1 s runs of 1b and 1d with the explicit fluid drag (the implicit one is refused for a bed;
+# its runs are committed in docs/validation/convergence/), the exchange interval, CFD step and Ny
 # varied; cluster or multi-session work (about 40 core-hours on this 2-core machine)
 convergence_study: [conv1b_explicit_n10, conv1b_explicit_n5, conv1b_explicit_n2, conv1b_explicit_n1,
                     conv1b_explicit_dt2, conv1b_explicit_ny2,
-                    conv1b_implicit_n10, conv1b_implicit_n5, conv1b_implicit_n2, conv1b_implicit_n1,
-                    conv1b_implicit_dt2, conv1b_implicit_ny2,
                     conv1d_explicit_n10, conv1d_explicit_n5, conv1d_explicit_n2, conv1d_explicit_n1,
                     conv1d_explicit_dt2, conv1d_explicit_ny2,
-                    conv1d_implicit_n10, conv1d_implicit_n5, conv1d_implicit_n2, conv1d_implicit_n1,
-                    conv1d_implicit_dt2, conv1d_implicit_ny2,
                     conv1b_eps_f_drive, conv1b_graded, conv1b_pipelined]
 # the dune cases of each scale (laptop: the reduced entries, labelled reduced in the report):
 # formation from a flat bed, and the seeded ones (a dune carved into the bed, `bed_shape`)

@@ -101,6 +101,15 @@ def _check_models(cfg) -> None:
         raise ValueError("coupling.forces: added_mass is explicit and, in a packed bed, grows an "
                          "odd-even oscillation of the fluid with either fluid drag (measured on "
                          "Case 1b); remove added_mass for a bed case")
+    # measured on Case 1d (docs/validation, "Case 1 convergence study"): over 0.5-1 s the
+    # implicit drag gives 3.1x, 2.0x, 2.1x the explicit flux at 5, 2, 1 DEM steps per
+    # exchange (hm 1.9x, 1.6x, 1.6x), converged with the interval to another answer, and
+    # at 10 steps the packed bed does not stay at rest; the explicit drag is converged
+    if c.fluid_drag == "implicit" and cfg.particles.placement.kind == "bed":
+        raise ValueError("coupling.fluid_drag: implicit does not converge to the explicit drag in a "
+                         "sheared packed bed (Case 1d: 2x its sediment flux at 2 and at 1 DEM step "
+                         "per exchange; at 10 a settled bed does not stay at rest); set "
+                         "coupling.fluid_drag: explicit for a bed case")
     for i, name in enumerate(c.forces):
         if name not in forces.FORCES:
             raise ValueError(f"coupling.forces: unknown force {name[:40]!r}; "
