@@ -32,7 +32,7 @@ from sedflow.analysis.references import MOVING_THRESHOLD, REGRESSIONS, hm_regres
 
 __all__ = ["HM_EXPONENT_TOLERANCE", "case1_series_metrics", "fit_exponent", "mobile_layer",
            "mobile_layer_thickness", "mobile_layer_thickness_ku2014", "moving_fraction_profile",
-           "particle_velocity_profile"]
+           "particle_velocity_profile", "velocity_decay_length"]
 
 # the fitted exponent of hm against Phi_Pois is held to the regression's 2.03 within 20 %
 # (+-0.41): the scaling 2.0 +- 0.4, not the prefactor, is what a flat bed must reproduce
@@ -101,6 +101,23 @@ def mobile_layer_thickness_ku2014(y: np.ndarray, up_x: np.ndarray, hb: float, um
     fluid-bed interface hb (the module's docstring says why this reading); 0 when the
     grains at hb are slower than that on average."""
     return _depth_below(y, up_x, hb, threshold * um)
+
+
+def velocity_decay_length(y: np.ndarray, up_x: np.ndarray, hb: float, level: float,
+                          skip: float) -> float:
+    """The e-folding depth of <up,x> under the bed surface: -1/slope of the least-squares
+    line of ln up_x against depth hb - y, over the samples from `skip` below hb down to
+    where up_x first falls below `level` (the KU2014b reading's 0.005 Um_f). If
+    up_x = U exp(-(hb - y)/lam) there, hm_ku2014 = lam ln(U / level): how deep the shear
+    reaches into the bed (lam) and how fast its top moves (U) are the two factors of hm.
+    NaN with fewer than two samples."""
+    y, u = np.asarray(y, dtype=float), np.asarray(up_x, dtype=float)
+    depth = hb - y
+    bottom = _depth_below(y, u, hb, level)      # the KU2014b reading's hm
+    ok = np.isfinite(u) & (depth >= skip) & (depth <= bottom) & (u > 0)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(-1.0 / np.polyfit(depth[ok], np.log(u[ok]), 1)[0])
 
 
 def mobile_layer(x: np.ndarray, v: np.ndarray, r: np.ndarray, mobile: np.ndarray,

@@ -1,6 +1,8 @@
 """The Case 1 series as a whole from the case1-metrics outputs of its runs (issue 22, item 3):
 per case Phi_Pois, both hm/dp (held; KU2014b reading), the regression 38.01 Phi^2.03,
-hm_bound/dp where the series has it, qp/qvisc,D against 1.66 Phi^3.08; then
+hm_bound/dp where the series has it, qp/qvisc,D against 1.66 Phi^3.08, and where the series
+has the up_x profile the two factors of the KU2014b-reading hm (`velocity_decay_length`:
+hm = lam ln(up_x(hb) / 0.005 Um_f) for an exponential profile) with their exponents; then
 `case1_series_metrics` (the fitted exponents) and how many cases lie within +-30 % of the
 regression for each definition. Writes OUT.json and OUT.md.
 
@@ -10,11 +12,14 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from sedflow.analysis.case1 import read_series
-from sedflow.analysis.mobile_layer import case1_series_metrics
-from sedflow.analysis.references import hm_regression, qp_regression
+from sedflow.analysis.mobile_layer import case1_series_metrics, fit_exponent, velocity_decay_length
+from sedflow.analysis.references import MOVING_THRESHOLD, hm_regression, qp_regression
 
 WITHIN = 0.30          # the issue's band for hm
+SKIP = 0.0             # dp under hb left out of the decay fit: none (lam ln(U/level) then gives hm_ku2014 within 8 % in all seven)
 
 
 def row(result: Path) -> dict:
@@ -28,6 +33,10 @@ def row(result: Path) -> dict:
            "hf_over_dp": sc["hf"] / dp, "window": [sc["t_start"], sc["t_end"]]}
     if "hm_bound" in sc:
         out["hm_bound_over_dp"] = sc["hm_bound"] / dp
+    if "up_x" in s:
+        level = MOVING_THRESHOLD * sc["Um_f"]
+        out["decay_length_over_dp"] = velocity_decay_length(s["y"], s["up_x"], sc["hb"], level, SKIP * dp) / dp
+        out["up_x_hb_over_um"] = float(np.interp(sc["hb"], s["y"], s["up_x"])) / sc["Um_f"]
     return out, s
 
 
@@ -45,20 +54,27 @@ def main(argv: list[str]) -> None:
     fits = case1_series_metrics(series)
     within = {k: sum(abs(r[k] / r["hm_regression"] - 1) <= WITHIN for r in rows)
               for k in ("hm_over_dp", "hm_over_dp_ku2014")}
-    summary = {"title": title, "cases": rows, "fits": fits, "within_30_percent": within, "of": len(rows)}
+    phi = [r["phi_pois"] for r in rows]
+    factors = {f"{k}_fit_exponent": fit_exponent(phi, [r.get(k, float("nan")) for r in rows])
+               for k in ("decay_length_over_dp", "up_x_hb_over_um")}
+    summary = {"title": title, "cases": rows, "fits": fits, "factors": factors,
+               "within_30_percent": within, "of": len(rows)}
     out.with_suffix(".json").write_text(json.dumps(summary, indent=1))
     lines = [f"# {title}", "",
              "| case | run | Phi_Pois | qp/qvisc,D (regression) | hm/dp held | hm/dp KU2014b reading | "
-             "38.01 Phi^2.03 | hm_bound/dp | hf/dp |", "|---|---|---|---|---|---|---|---|---|"]
+             "38.01 Phi^2.03 | hm_bound/dp | hf/dp | up_x(hb)/Um_f | decay length/dp |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['table2']} | {r['name']} | {r['phi_pois']:.3f} | {r['qp_over_qviscD']:.4f} "
                      f"({r['qp_regression']:.4f}) | {r['hm_over_dp']:.2f} | {r['hm_over_dp_ku2014']:.2f} | "
                      f"{r['hm_regression']:.2f} | {r.get('hm_bound_over_dp', float('nan')):.2f} | "
-                     f"{r['hf_over_dp']:.2f} |")
+                     f"{r['hf_over_dp']:.2f} | {r.get('up_x_hb_over_um', float('nan')):.3f} | "
+                     f"{r.get('decay_length_over_dp', float('nan')):.2f} |")
     lines.append("")
     for name, m in fits.items():
         extra = f", regression beyond the bed in {m['regression_beyond_bed']}" if "regression_beyond_bed" in m else ""
         lines.append(f"- {name}: {m['value']:.2f} (held to 2.03 +- 0.41: {'pass' if m['pass'] else 'fail'}){extra}")
+    lines += [f"- {k}: {v:.2f}" for k, v in factors.items()]
     lines.append(f"- within +-30 % of 38.01 Phi^2.03: held {within['hm_over_dp']} of {len(rows)}, "
                  f"KU2014b reading {within['hm_over_dp_ku2014']} of {len(rows)}")
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")

@@ -50,6 +50,19 @@ def test_ku2014_thickness_by_hand():
     assert ml.mobile_layer_thickness_ku2014(np.arange(11) + 0.5, above, hb=10.2, um=1.0) == pytest.approx(3.2)
 
 
+def test_velocity_decay_length_by_hand():
+    # up_x = 0.2 exp(-(hb - y)/0.3 mm) under hb = 8 mm, zero deep down; level 0.005 Um_f with
+    # Um_f 1 m/s: the profile reaches it at depth 0.3 ln(0.2/0.005) = 1.107 mm, and the fit
+    # over 0.25 mm to there returns the 0.3 mm; hm_ku2014 = lam ln(U/level) by the same numbers
+    y = np.linspace(0.0, 0.01, 201)
+    depth = 0.008 - y
+    up = np.where(depth >= 0, 0.2 * np.exp(-depth / 3e-4), 0.2)
+    up[depth > 1.5e-3] = 0.0
+    assert ml.velocity_decay_length(y, up, 0.008, 0.005, 2.5e-4) == pytest.approx(3e-4, rel=1e-6)
+    assert ml.mobile_layer_thickness_ku2014(y, up, 0.008, 1.0) == pytest.approx(3e-4 * math.log(40), rel=1e-3)
+    assert math.isnan(ml.velocity_decay_length(y, up, 0.008, 0.5, 2.5e-4))   # slower than level at hb
+
+
 def test_weighting_is_by_volume_and_pooled_over_records():
     """A slab holding a sphere of r 1 at 9 m/s and one of r 2 at rest: the volume-weighted
     mean is 9 * 1 / (1 + 8) = 1 (a mean over grains would give 4.5). Over two records, one
