@@ -37,6 +37,9 @@ def row(result: Path) -> dict:
         level = MOVING_THRESHOLD * sc["Um_f"]
         out["decay_length_over_dp"] = velocity_decay_length(s["y"], s["up_x"], sc["hb"], level, SKIP * dp) / dp
         out["up_x_hb_over_um"] = float(np.interp(sc["hb"], s["y"], s["up_x"])) / sc["Um_f"]
+        # the averaged fluid's own decay under hb, by the same fit: do the grains follow it?
+        out["fluid_decay_length_over_dp"] = velocity_decay_length(s["y_fluid"], s["Ux"], sc["hb"], level,
+                                                                  SKIP * dp) / dp
     return out, s
 
 
@@ -56,20 +59,21 @@ def main(argv: list[str]) -> None:
               for k in ("hm_over_dp", "hm_over_dp_ku2014")}
     phi = [r["phi_pois"] for r in rows]
     factors = {f"{k}_fit_exponent": fit_exponent(phi, [r.get(k, float("nan")) for r in rows])
-               for k in ("decay_length_over_dp", "up_x_hb_over_um")}
+               for k in ("decay_length_over_dp", "up_x_hb_over_um", "fluid_decay_length_over_dp")}
     summary = {"title": title, "cases": rows, "fits": fits, "factors": factors,
                "within_30_percent": within, "of": len(rows)}
     out.with_suffix(".json").write_text(json.dumps(summary, indent=1))
     lines = [f"# {title}", "",
              "| case | run | Phi_Pois | qp/qvisc,D (regression) | hm/dp held | hm/dp KU2014b reading | "
-             "38.01 Phi^2.03 | hm_bound/dp | hf/dp | up_x(hb)/Um_f | decay length/dp |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "38.01 Phi^2.03 | hm_bound/dp | hf/dp | up_x(hb)/Um_f | decay length/dp | fluid's decay length/dp |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['table2']} | {r['name']} | {r['phi_pois']:.3f} | {r['qp_over_qviscD']:.4f} "
                      f"({r['qp_regression']:.4f}) | {r['hm_over_dp']:.2f} | {r['hm_over_dp_ku2014']:.2f} | "
                      f"{r['hm_regression']:.2f} | {r.get('hm_bound_over_dp', float('nan')):.2f} | "
                      f"{r['hf_over_dp']:.2f} | {r.get('up_x_hb_over_um', float('nan')):.3f} | "
-                     f"{r.get('decay_length_over_dp', float('nan')):.2f} |")
+                     f"{r.get('decay_length_over_dp', float('nan')):.2f} | "
+                     f"{r.get('fluid_decay_length_over_dp', float('nan')):.2f} |")
     lines.append("")
     for name, m in fits.items():
         extra = f", regression beyond the bed in {m['regression_beyond_bed']}" if "regression_beyond_bed" in m else ""
