@@ -104,13 +104,14 @@ def mobile_layer_thickness_ku2014(y: np.ndarray, up_x: np.ndarray, hb: float, um
 
 
 def velocity_decay_length(y: np.ndarray, up_x: np.ndarray, hb: float, level: float,
-                          skip: float) -> float:
+                          skip: float = 0.0) -> float:
     """The e-folding depth of <up,x> under the bed surface: -1/slope of the least-squares
     line of ln up_x against depth hb - y, over the samples from `skip` below hb down to
     where up_x first falls below `level` (the KU2014b reading's 0.005 Um_f). If
     up_x = U exp(-(hb - y)/lam) there, hm_ku2014 = lam ln(U / level): how deep the shear
     reaches into the bed (lam) and how fast its top moves (U) are the two factors of hm.
-    NaN with fewer than two samples."""
+    With skip 0 (the whole layer) lam ln(U / level) gives the Case 1 runs' hm_ku2014 within
+    8 %. NaN with fewer than two samples."""
     y, u = np.asarray(y, dtype=float), np.asarray(up_x, dtype=float)
     depth = hb - y
     bottom = _depth_below(y, u, hb, level)      # the KU2014b reading's hm

@@ -19,7 +19,6 @@ from sedflow.analysis.mobile_layer import case1_series_metrics, fit_exponent, ve
 from sedflow.analysis.references import MOVING_THRESHOLD, hm_regression, qp_regression
 
 WITHIN = 0.30          # the band for hm
-SKIP = 0.0             # dp under hb left out of the decay fit: none (lam ln(U/level) then gives hm_ku2014 within 8 % in all seven)
 
 
 def row(result: Path) -> dict:
@@ -35,11 +34,10 @@ def row(result: Path) -> dict:
         out["hm_bound_over_dp"] = sc["hm_bound"] / dp
     if "up_x" in s:
         level = MOVING_THRESHOLD * sc["Um_f"]
-        out["decay_length_over_dp"] = velocity_decay_length(s["y"], s["up_x"], sc["hb"], level, SKIP * dp) / dp
+        out["decay_length_over_dp"] = velocity_decay_length(s["y"], s["up_x"], sc["hb"], level) / dp
         out["up_x_hb_over_um"] = float(np.interp(sc["hb"], s["y"], s["up_x"])) / sc["Um_f"]
         # the averaged fluid's own decay under hb, by the same fit: do the grains follow it?
-        out["fluid_decay_length_over_dp"] = velocity_decay_length(s["y_fluid"], s["Ux"], sc["hb"], level,
-                                                                  SKIP * dp) / dp
+        out["fluid_decay_length_over_dp"] = velocity_decay_length(s["y_fluid"], s["Ux"], sc["hb"], level) / dp
     return out, s
 
 
