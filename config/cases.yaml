@@ -212,6 +212,31 @@ cases:
     coupling: {end_time: 0.3, dem_steps_per_exchange: 50}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
+  # ---- Case 2a flat-bed reductions (issue 32; `snakemake reduction`,
+  # docs/validation/reduction/): REDUCED, never held against the paper's 2a run. Each
+  # changes one thing against flat2a_ny50 (case2a_laptop's set-up: 90 x 50 x 2 cells,
+  # 1.54 dp tall at the bed, kn 20 N/m, span 6 dp, bed 7 dp deep, the fluid's cell value
+  # at each grain), on a quarter of its box (39 mm = 78 dp long, 3,750 grains: a flat
+  # periodic bed's flux does not depend on the length; flat2a_graded_long checks that).
+  # 1.2 s each; statistics over 0.6-1.2 s once the flux has stopped drifting.
+  _flat2a:
+    extends: case2a_laptop
+    domain: {size: [0.039, 0.0384, 0.003], cells: [22, 50, 2]}
+    particles: {count: 3750, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.003]}}
+    coupling: {end_time: 1.2}
+    output: {particle_interval: 200, vtk_interval: 0, checkpoint_interval: 10000}
+  flat2a_ny50: {extends: _flat2a}
+  flat2a_ny100: {extends: _flat2a, domain: {cells: [22, 100, 2]}}
+  # 0.4 dp up to 6.4 mm (the bed top is at ~3.5 mm), then graded 0.57 -> 3.4 dp to mid
+  # channel and back down to the top wall: 72 cells
+  flat2a_graded:
+    extends: _flat2a
+    domain: &graded72
+      cells: [22, 72, 2]
+      grading_y: [[0.1666667, 0.4444444, 1.0], [0.4166667, 0.2777778, 6.0], [0.4166666, 0.2777778, 0.1666667]]
+  # can cells 1.5 dp tall hold if each grain sees the fluid velocity at its centre?
+  flat2a_ny50_trilinear: {extends: _flat2a, coupling: {averaging: {sample: trilinear}}}
+
   # ---- Case 2 seeded: a dune carved into the settled bed (`bed_shape`), to measure its
   # migration, shape and growth in seconds instead of waiting ~1000 H/ub for one to form.
   # Table 3: height 2 dp (2a) / 7 dp (2b), read as crest to trough; wavelength 156 dp =
