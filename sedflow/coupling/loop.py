@@ -236,13 +236,17 @@ class Cadence:
 
 
 def _resume_point(cfg, run_dir: Path, fresh: bool):
-    """(checkpoint, its contents or None): a checkpoint of another setup is moved aside."""
-    ckpt = Checkpoint(run_dir / OUTPUT / "checkpoint", setup=setup_fingerprint(run_dir))
-    if ckpt.exists() and not fresh and not ckpt.of_this_setup():
+    """(checkpoint, its contents or None): the newest intact checkpoint (a damaged one is
+    passed over, saying so); one of another setup is moved aside."""
+    ckpt = Checkpoint(run_dir / OUTPUT / "checkpoint", setup=setup_fingerprint(run_dir), fluid=run_dir / "fluid")
+    if fresh or not ckpt.choose(say=lambda line: print(f"[{cfg.name}] {line}", flush=True)):
+        return ckpt, None
+    if not ckpt.of_this_setup():
         moved = supersede(run_dir)
         print(f"[{cfg.name}] the checkpoint is of another setup (case.yaml or the settled bed "
               f"changed since): starting fresh; the previous run's output is in {moved}", flush=True)
-    return ckpt, (ckpt.load() if ckpt.exists() and not fresh else None)
+        return ckpt, None
+    return ckpt, ckpt.load()
 
 
 def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: dict | None = None) -> dict:
