@@ -1,0 +1,74 @@
+"""The results tables of README.md and docs/validation are generated from the committed
+metrics (analysis/results_table.py): a stale table fails here."""
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from sedflow.analysis import results_table as rt
+
+ROOT = Path(__file__).resolve().parent.parent
+VALIDATION = ROOT / "docs" / "validation"
+
+
+def test_committed_tables_are_what_the_committed_metrics_give(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    files = rt.marked_files()
+    assert ROOT / "README.md" in [f.resolve() for f in files]
+    assert ROOT / "docs/validation/README.md" in [f.resolve() for f in files]
+    stale = rt.check(files, Path("docs/validation"))
+    assert not stale, (f"stale results table in {', '.join(map(str, stale))}: run "
+                       "`python -m sedflow.analysis.results_table` and commit")
+
+
+def test_every_paper_result_has_a_row():
+    rows = rt.result_rows(VALIDATION, "docs/validation")
+    results = [r["result"] for r in rows]
+    for want in ("sediment flux", "mobile layer", "hf/dp", "εbed", "dune height", "wavelength",
+                 "migration", "transport rate"):
+        assert any(want in r for r in results), want
+    for r in rows:
+        assert r["verdict"] and r["paper"] and r["sedflow"] and r["reduced"]
+
+
+def test_a_changed_metric_makes_the_table_stale(tmp_path):
+    folder = tmp_path / "validation"
+    for case in ("case1a", "case1b", "case3_laptop"):
+        shutil.copytree(VALIDATION / case, folder / case)
+    page = tmp_path / "page.md"
+    page.write_text(f"intro\n{rt.BEGIN}\n{rt.END}\nafter\n")
+    rt.update([page], folder)
+    assert rt.check([page], folder) == []
+    text = page.read_text()
+    assert text.startswith("intro\n") and text.endswith(f"{rt.END}\nafter\n")
+    assert "1a 1.06×" in text
+    m = json.loads((folder / "case1a" / "metrics.json").read_text())
+    m["qp_over_qviscD"]["value"] *= 2
+    (folder / "case1a" / "metrics.json").write_text(json.dumps(m))
+    assert rt.check([page], folder) == [page]
+    rt.update([page], folder)
+    assert "1a 2.11×" in page.read_text()
+
+
+def test_a_marker_with_a_regime_keeps_its_rows(tmp_path):
+    rows = [{"regime": "Case 1: flat", "result": "a", "paper": "p", "sedflow": "s", "verdict": "v",
+             "reduced": "no", "source": "x"},
+            {"regime": "Case 3: suspended", "result": "b", "paper": "p", "sedflow": "s", "verdict": "v",
+             "reduced": "yes", "source": "y"}]
+    text = f"{rt.BEGIN_PREFIX} Case 3 -->\nold\n{rt.END}\n{rt.BEGIN}\n{rt.END}\n"
+    out = rt.replace_between(text, rt._block(rows))
+    first, second = out.split(rt.END)[:2]
+    assert "Case 3: suspended" in first and "Case 1: flat" not in first
+    assert "Case 3: suspended" in second and "Case 1: flat" in second
+    assert rt.replace_between(out, rt._block(rows)) == out
+    with pytest.raises(ValueError):
+        rt.replace_between("no markers", rt._block(rows))
+
+
+def test_reduced_runs_are_reported_not_judged():
+    rows = [r for r in rt.result_rows(VALIDATION) if r["regime"].startswith(("Case 2", "Case 3"))]
+    assert rows
+    for r in rows:
+        assert r["reduced"].startswith("**yes**")
+        assert r["verdict"].startswith("reported")
