@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-__all__ = ["block_indices", "block_stats", "steady_mask", "steady_stats"]
+__all__ = ["STEADY_DRIFT", "block_indices", "block_stats", "flux_trend", "steady_mask", "steady_stats"]
 
 
 def steady_mask(t: np.ndarray, t_start: float | None = None, t_end: float | None = None) -> np.ndarray:
@@ -45,3 +45,22 @@ def block_indices(t: np.ndarray, t_start: float | None = None, t_end: float | No
                   n_blocks: int = 5) -> list[np.ndarray]:
     """The record indices of each of block_stats' blocks (the steady window cut in n)."""
     return [b for b in np.array_split(np.nonzero(steady_mask(t, t_start, t_end))[0], n_blocks) if b.size]
+
+
+# a window is steady when the line fitted to it moves the series by at most this share
+# of its mean from its start to its end (issue 32: a flux still drifting is not compared)
+STEADY_DRIFT = 0.2
+
+
+def flux_trend(t: np.ndarray, series: np.ndarray, t_start: float | None = None,
+               t_end: float | None = None) -> dict:
+    """The least-squares line through the series over its steady part: `drift` is its
+    change across the window over the window's mean, `steady` whether |drift| <=
+    STEADY_DRIFT."""
+    t = np.asarray(t, dtype=float)
+    m = steady_mask(t, t_start, t_end)
+    tw, sw = t[m], np.asarray(series, dtype=float)[m]
+    mean = float(sw.mean())
+    slope = float(np.polyfit(tw, sw, 1)[0]) if tw.size > 1 else 0.0
+    drift = slope * float(tw[-1] - tw[0]) / mean if mean else 0.0
+    return {"slope": slope, "drift": drift, "steady": bool(abs(drift) <= STEADY_DRIFT)}

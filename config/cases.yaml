@@ -236,6 +236,18 @@ cases:
       grading_y: [[0.1666667, 0.4444444, 1.0], [0.4166667, 0.2777778, 6.0], [0.4166666, 0.2777778, 0.1666667]]
   # can cells 1.5 dp tall hold if each grain sees the fluid velocity at its centre?
   flat2a_ny50_trilinear: {extends: _flat2a, coupling: {averaging: {sample: trilinear}}}
+  # the rest change one thing against flat2a_graded: the paper's contact stiffness (the
+  # DEM step tc/50 shrinks 3.2x; 19 DEM steps per exchange keep the CFD step), the
+  # paper's span (8 mm = 16 dp, its 6 cells of 1.33 mm), the bed's surface carved (a
+  # 1 dp sinusoid one box long cut into the settled bed and settled again)
+  flat2a_kn200: {extends: flat2a_graded, contact: {stiffness: 200.0}, coupling: {dem_steps_per_exchange: 19}}
+  flat2a_span16:
+    extends: flat2a_graded
+    domain: {size: [0.039, 0.0384, 0.008], cells: [22, 72, 6]}
+    particles: {count: 10000, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.008]}}
+  flat2a_carved:
+    extends: flat2a_graded
+    particles: {placement: {bed_shape: {kind: sinusoid, height: 0.0005, wavelength: 0.039}}}
 
   # ---- Case 2 seeded: a dune carved into the settled bed (`bed_shape`), to measure its
   # migration, shape and growth in seconds instead of waiting ~1000 H/ub for one to form.

@@ -1,0 +1,144 @@
+"""The flat-bed reduction table (issue 32): what each reduction of a laptop bed case does
+to the flux its flat bed carries, against the transport law the paper holds that case to.
+
+Per run folder (a flat bed in motion, analysed as Case 1 is: `analyse_case1`):
+- what it changed: every resolved setting that differs from the baseline run's
+  case.yaml (read, not typed);
+- the interface cell: the height of the fluid cell that holds the bed surface hb, in dp;
+- Phi_Pois (Eq. 7, from the measured Re_bulk and hf) and Phi from the bed shear stress
+  (the x-momentum the fluid loses to the grains per unit bed area, `transport_stage`);
+- q* = qp/(ug dp), qp/qvisc,D and the law's value at the run's Phi (laminar: the viscous
+  regression 1.66 Phi_Pois^3.08 of Case 1; turbulent: Wong-Parker or Nielsen at Phi);
+- hm/dp, and whether the window is steady (`flux_trend`): a window whose flux still
+  drifts is labelled so and its ratio is not held against the law;
+- the wall time per simulated second (output/timing.json).
+
+python -m sedflow.analysis.reduction OUT_DIR BASELINE_RUN RUN ...
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import yaml
+
+from sedflow.analysis.case1 import analyse_case1
+from sedflow.analysis.dune_run import transport_stage
+from sedflow.analysis.numbers import q_star
+from sedflow.analysis.references import qp_regression
+from sedflow.analysis.transport import nielsen, wong_parker
+from sedflow.analysis.windows import flux_trend
+from sedflow.coupling.layout import FLUID
+
+__all__ = ["LAWS", "changes", "interface_cell", "markdown", "reduction_row", "write_reduction"]
+
+# the paper's law per case family (§4.3, §4.4, Fig. 10, 11), as q*(Phi_Pois, Phi, Ga):
+# laminar bedload (2a) is the viscous regression in qp/qvisc,D = q*/Ga at Phi_Pois
+LAWS = {
+    "laminar": ("1.66 Phi_Pois^3.08 (viscous, Case 1's DNS regression; Aussillous et al. 2013)",
+                lambda phi_pois, phi, ga: ga * float(qp_regression(phi_pois))),
+    "wong_parker": ("Wong & Parker (2006) 3.97 (Phi - 0.0495)^1.5", lambda phi_pois, phi, ga: float(wong_parker(phi))),
+    "nielsen": ("Nielsen (1992) 12 Phi^0.5 (Phi - 0.05)", lambda phi_pois, phi, ga: float(nielsen(phi))),
+}
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+# settings that name or place a run rather than change its physics
+_IGNORED = ("name", "regime", "output.", "fluid.ranks", "dem.ranks", "coupling.timeout")
+
+
+def changes(case: dict, baseline: dict) -> list[str]:
+    """Every setting of `case` (a resolved case.yaml) that differs from `baseline`'s,
+    as 'key: baseline -> case'."""
+    a, b = _flat(case), _flat(baseline)
+    return [f"{k}: {b.get(k)} -> {a.get(k)}" for k in sorted(set(a) | set(b))
+            if a.get(k) != b.get(k) and not k.startswith(_IGNORED)]
+
+
+def interface_cell(y_edges: np.ndarray, hb: float) -> float:
+    """Height (m) of the fluid cell layer that holds the bed surface hb."""
+    j = int(np.clip(np.searchsorted(y_edges, hb, side="right") - 1, 0, y_edges.size - 2))
+    return float(y_edges[j + 1] - y_edges[j])
+
+
+def _wall_per_second(run_dir: Path) -> float | None:
+    """Loop wall seconds over the simulated seconds they covered (a resumed run's timing
+    covers the exchanges since its resume)."""
+    t = run_dir / "output" / "timing.json"
+    timing = json.loads(t.read_text()) if t.is_file() else {}
+    if "exchanges" not in timing:
+        return None
+    dt = json.loads((run_dir / "metadata.json").read_text())["exchange_interval"]
+    return float(timing["loop_wall_seconds"]) / ((timing["exchanges"] - timing.get("resumed_at", 0)) * dt)
+
+
+def reduction_row(run_dir: Path, law: str, baseline: dict, t_start: float | None = None) -> dict:
+    run_dir = Path(run_dir)
+    c = yaml.safe_load((run_dir / "case.yaml").read_text())
+    a = analyse_case1(run_dir, t_start)
+    s = a["scalars"]
+    dp, ga = s["dp"], s["Ga"]
+    stage = transport_stage(run_dir, c, s["qp_mean"], s["t_start"])
+    with h5py.File(FLUID.path(run_dir)) as h:
+        y_edges = h[FLUID.y_edges][:]
+    q = q_star(s["qp_mean"], stage["ug"], dp)
+    ref = LAWS[law][1](s["phi_pois"], stage.get("phi", math.nan), ga)
+    trend = flux_trend(a["time"], a["qp"], s["t_start"])
+    return {
+        "run": run_dir.name, "changes": changes(c, baseline),
+        "interface_cell_dp": interface_cell(y_edges, s["hb"]) / dp,
+        "hb_dp": s["hb"] / dp, "hf_dp": s["hf"] / dp, "Ga": ga,
+        "phi_pois": s["phi_pois"], "phi_tau": stage.get("phi"), "q_star": q,
+        "q_star_err": q_star(s["qp_err"], stage["ug"], dp),
+        "qp_over_qviscD": s["qp_mean"] / s["q_visc_D"], "law": law, "law_q_star": ref,
+        "ratio": q / ref if ref > 0 else math.nan, "hm_dp": s["hm"] / dp,
+        "window": [s["t_start"], s["t_end"]], "drift": trend["drift"], "steady": trend["steady"],
+        "wall_per_simulated_second": _wall_per_second(run_dir),
+    }
+
+
+def _fmt(v, digits=3) -> str:
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}g}"
+
+
+def markdown(rows: list[dict]) -> str:
+    head = ("| run | changed against the baseline | interface cell / dp | Φ_Pois | Φ (bed stress) | q* | "
+            "law's q* | q* / law | hm/dp | flux drift over the window | wall s per simulated s |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        ratio = _fmt(r["ratio"], 2) + ("" if r["steady"] else " (drifting: not compared)")
+        lines.append(f"| {r['run']} | {'; '.join(r['changes']) or 'baseline'} | {_fmt(r['interface_cell_dp'], 2)} | "
+                     f"{_fmt(r['phi_pois'])} | {_fmt(r['phi_tau'])} | {_fmt(r['q_star'])} ± {_fmt(r['q_star_err'], 1)} | "
+                     f"{_fmt(r['law_q_star'])} | {ratio} | {_fmt(r['hm_dp'])} | {r['drift']:+.0%} | "
+                     f"{_fmt(r['wall_per_simulated_second'], 4)} |")
+    laws = sorted({r["law"] for r in rows})
+    notes = [f"- law `{k}`: {LAWS[k][0]}" for k in laws]
+    return "\n".join(lines + [""] + notes) + "\n"
+
+
+def write_reduction(out_dir: Path, baseline_run: Path, runs: list[Path], law: str = "laminar") -> list[dict]:
+    baseline = yaml.safe_load((Path(baseline_run) / "case.yaml").read_text())
+    rows = [reduction_row(Path(r), law, baseline) for r in [baseline_run, *runs]]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "reduction.json").write_text(json.dumps(rows, indent=2) + "\n")
+    (out_dir / "table.md").write_text(markdown(rows))
+    return rows
+
+
+if __name__ == "__main__":
+    out, base, *more = sys.argv[1:]
+    print(markdown(write_reduction(Path(out), Path(base), [Path(m) for m in more])), end="")

@@ -1,0 +1,75 @@
+"""The flat-bed reduction table's parts against hand values (analysis/reduction.py,
+windows.flux_trend)."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from run_records import write_fluid
+from test_analysis import DP, make_run
+
+from sedflow.analysis import reduction, windows
+
+
+def test_flux_trend_of_a_line():
+    t = np.linspace(0.0, 1.0, 101)
+    # q = 1 + 0.5 t over the second half: mean 1.375, the line moves 0.25 across it
+    slow = windows.flux_trend(t, 1 + 0.5 * t)
+    assert slow["slope"] == pytest.approx(0.5)
+    assert slow["drift"] == pytest.approx(0.25 / 1.375)
+    assert slow["steady"]
+    # q = 1 + t: 0.5 over a mean of 1.75 = 29 %, more than STEADY_DRIFT
+    fast = windows.flux_trend(t, 1 + t)
+    assert fast["drift"] == pytest.approx(0.5 / 1.75)
+    assert not fast["steady"]
+    # noise about a constant has no trend
+    rng = np.random.default_rng(1)
+    assert windows.flux_trend(t, 1 + 0.01 * rng.standard_normal(t.size))["steady"]
+
+
+def test_interface_cell_holds_the_bed_surface():
+    edges = np.array([0.0, 1.0, 3.0, 6.0])
+    assert reduction.interface_cell(edges, 2.0) == 2.0
+    assert reduction.interface_cell(edges, 0.5) == 1.0
+    assert reduction.interface_cell(edges, 3.0) == 3.0       # on a face: the cell above
+    assert reduction.interface_cell(edges, 7.0) == 3.0       # past the top: the top cell
+
+
+def test_changes_name_each_setting_that_differs():
+    base = {"name": "a", "domain": {"cells": [22, 50, 2], "size": [1, 2, 3]}, "output": {"vtk_interval": 0},
+            "contact": {"stiffness": 20.0}}
+    case = {"name": "b", "domain": {"cells": [22, 100, 2], "size": [1, 2, 3]}, "output": {"vtk_interval": 5},
+            "contact": {"stiffness": 200.0}}
+    assert reduction.changes(case, base) == ["contact.stiffness: 20.0 -> 200.0",
+                                             "domain.cells: [22, 50, 2] -> [22, 100, 2]"]
+    assert reduction.changes(base, base) == []
+
+
+def test_reduction_row_of_a_synthetic_bed(tmp_path):
+    known = make_run(tmp_path)
+    run = known["run"]
+    # the drag the fluid loses: 2 N/m^3 over the lowest 10 dp of the 400-cell column
+    edges = np.linspace(0, known["ly"], 401)
+    drag = np.where(0.5 * (edges[1:] + edges[:-1]) < 10 * DP, 2.0, 0.0)
+    with_drag = {"drag_x": np.repeat(drag[None], 4, axis=0)}
+    import h5py
+    from sedflow.coupling.layout import FLUID
+    with h5py.File(FLUID.path(run)) as h:
+        kept = {k: h[getattr(FLUID, k)][:] for k in ("time", "y", "y_edges", "eps_s", "Ux")}
+    FLUID.path(run).unlink()
+    write_fluid(run, **kept, **with_drag)
+    (run / "metadata.json").write_text(json.dumps({"exchange_interval": 0.01}))
+    (run / "output" / "timing.json").write_text(json.dumps({"loop_wall_seconds": 50.0, "exchanges": 500,
+                                                            "resumed_at": 100}))
+    row = reduction.reduction_row(run, "laminar", {"name": "x"})
+    ug = math.sqrt(1.5 * 9.81 * DP)
+    assert row["q_star"] == pytest.approx(known["qp_mean"] / (ug * DP))
+    # tau_b = 2 N/m^3 x 10 dp = 0.01 Pa; Phi = tau_b / rho / ug^2
+    assert row["phi_tau"] == pytest.approx(2.0 * 10 * DP / 1000.0 / ug ** 2, rel=1e-9)
+    assert row["interface_cell_dp"] == pytest.approx(known["ly"] / 400 / DP)
+    # 400 exchanges of 0.01 s in 50 s
+    assert row["wall_per_simulated_second"] == pytest.approx(12.5)
+    assert row["law_q_star"] == pytest.approx(row["Ga"] * 1.66 * row["phi_pois"] ** 3.08)
+    assert row["ratio"] == pytest.approx(row["q_star"] / row["law_q_star"])
