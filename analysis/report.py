@@ -1,6 +1,9 @@
-"""One self-contained HTML report of every result: figures (PNG embedded as base64) with
-captions and references, a pass/fail table of every results/*/metrics.json, a list of what
-fell short, software versions and wall times per run. Works with any subset of results."""
+"""One self-contained HTML report of every result (PNG figures embedded as base64), in the
+order a reviewer reads it: a summary first (per regime, the paper's numbers beside
+sedflow's, the verdict and a figure: `results_table.result_rows`), what fell short, then the
+per-case tables grouped by subject, each block of metrics with the figures that show them
+beside it (one-sided targets as "≤ 1.1" / "≥ 0.1"; reduced runs in their own, marked part of
+each table), Table 3, software versions and wall times. Works with any subset of results."""
 from __future__ import annotations
 
 import base64
@@ -20,14 +23,140 @@ from sedflow.analysis.figures_dunes import FIGURES as DUNE_FIGURES
 from sedflow.analysis.figures_transport import FIGURES as TRANSPORT_FIGURES
 from sedflow.analysis.references import TABLE2, TABLE3_COLUMNS, TABLE3_SOURCE
 from sedflow.analysis import table3
+from sedflow.analysis.results_table import result_rows
 
-__all__ = ["TEMPLATE", "TIMING_KEYS", "collect_metrics", "dpkg_version", "embed_png", "figure_entries",
-           "liggghts_log_version", "make_report", "metric_rows", "render", "run_info", "series_rows", "shortfalls",
-           "shown_folder", "software_versions"]
+__all__ = ["BLOCKS", "GROUPS", "LOWER_LIMITS", "TEMPLATE", "TIMING_KEYS", "collect_metrics", "dpkg_version",
+           "embed_png", "figure_entries", "group_of", "grouped", "liggghts_log_version", "make_report", "metric_rows",
+           "render", "run_info", "series_rows", "shortfalls", "shown_folder", "software_versions", "summary",
+           "target_text", "verdict_text"]
 
 TEMPLATE = Path(__file__).resolve().parent.parent / "templates" / "report" / "report.html.j2"
 TIMING_KEYS = ("transport", "exchanges", "loop_wall_seconds", "total_wall_seconds",
                "dem_compute_seconds", "fluid_compute_seconds")
+
+
+# one-sided targets whose metrics.json predates the "comparison" key: at least the reference
+LOWER_LIMITS = {"speedup_two_cores"}
+
+# The report's subjects, in order: (key, title, what it holds)
+GROUPS = (("case1", "Case 1: flat bed in motion", "the seven beds of Table 2 and the series as a whole"),
+          ("dunes", "Case 2: dunes", "seeded dunes and formation runs (Table 3)"),
+          ("suspended", "Case 3: suspended load and the LES check", "transport rate, suspended share, the flow"),
+          ("checks", "Checks of the coupled core", "settling, cloud, packed bed, beds at rest"),
+          ("performance", "Performance", "benchmarks at the cases' settings"),
+          ("other", "Other results", "cases of the user's own"))
+
+# Within a group: blocks of metrics with the figures that show them, best first; a metric
+# in no block goes to the group's last block ("other metrics")
+BLOCKS = {
+    "case1": (("Sediment flux", ("qp_over_qviscD", "phi_pois"), ("fig3a_flux", "fig_qp_time", "fig15_case1_transport")),
+              ("Mobile layer", ("hm_over_dp", "hm_over_dp_ku2014", "hm_over_dp_fit_exponent",
+                                "hm_over_dp_ku2014_fit_exponent"), ("fig4a_mobile_layer",)),
+              ("Bed and clear-fluid height against Table 2", ("hf_over_dp", "hf_over_dp_eps_field", "eps_bed_abs",
+                                                              "re_bulk"), ("table2",)),
+              ("Velocity profile and drag", ("h_star_over_hf_abs", "drag_clear_fluid_fraction_abs"),
+               ("fig5a_velocity", "fig5b_velocity_normalised", "fig_drag_profile"))),
+    "dunes": (("Shape", ("dune_height_over_dp", "wavelength_over_dp", "lee_slope_deg", "amplitude_growth_rate"),
+               ("fig8_side_view", "table3", "fig2_regime_map")),
+              ("Migration", ("migration_speed_over_ub", "crest_travel_dp", "exner_ratio"), ("fig7_space_time",)),
+              ("Flow and transport", ("reattachment_over_height", "transport_rate_q_star", "suspended_fraction",
+                                      "hf_over_dp"), ("fig9_q_criterion", "fig10_transport"))),
+    "suspended": (("Transport", ("transport_rate_q_star", "suspended_fraction", "eps_s_bottom_abs"),
+                   ("fig17_flux_split", "fig18_solid_fraction_split", "fig11a_transport", "fig16_bagnold")),
+                  ("Flow", ("log_law_deviation_abs", "u_tau_stress_over_drag", "cf_over_nikuradse"),
+                   ("fig13_reynolds_stress",))),
+}
+
+
+def group_of(case: str, names) -> str:
+    """The report's subject of a case, from its name and the metrics it has."""
+    names = set(names)
+    if case == "case1_series" or {"qp_over_qviscD", "hm_over_dp"} & names:
+        return "case1"
+    if "dune_height_over_dp" in names or case.startswith("case2"):
+        return "dunes"
+    if case.startswith(("case3", "les_check")) or "log_law_deviation_abs" in names:
+        return "suspended"
+    if case.startswith("bench"):
+        return "performance"
+    if case in ("settling", "cloud", "packed_bed") or case.endswith("_bed_check") or "bed_check" in case:
+        return "checks"
+    return "other"
+
+
+def _g(v) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def target_text(row: dict) -> str:
+    """The target as a reader states it: '≥ 0.1', '≤ 1.1', '15 ± 5 %', '0.62 ± 0.03'."""
+    ref, tol = row.get("reference"), row.get("tolerance")
+    if ref is None:
+        return "-"
+    if row.get("comparison") == "at least" or (row["metric"] in LOWER_LIMITS and not tol):
+        return f"≥ {_g(ref)}"
+    if row.get("comparison") == "at most" or row.get("upper_limit"):
+        return f"≤ {_g(ref)}"
+    if not tol:
+        return f"= {_g(ref)}"
+    if row["metric"].endswith("_abs"):
+        return f"{_g(ref)} ± {_g(tol)}"
+    return f"{_g(ref)} ± {_g(tol * 100)} %"
+
+
+def verdict_text(row: dict) -> str:
+    """pass / FAIL for a metric that counts; a reported one says which side it is on."""
+    side = "within" if row["pass"] else "outside"
+    if row["reduced"]:
+        return f"reported ({side}; reduced run)"
+    if row["report_only"]:
+        return f"reported ({side})"
+    return "pass" if row["pass"] else "FAIL"
+
+
+def grouped(rows: list[dict], figures: list[dict]) -> tuple[list[dict], list[dict]]:
+    """The per-case part of the report: GROUPS present, each with its blocks of rows (the
+    cases that count first, then the reduced ones) and the figures present beside them;
+    every figure goes to one block, the rest to the last group's `left_over`."""
+    fig_by_name = {f["name"]: f for f in figures}
+    placed, out = set(), []
+    for key, title, what in GROUPS:
+        mine = [r for r in rows if r["group"] == key]
+        if not mine:
+            continue
+        blocks, used = [], set()
+        for name, metrics, figs in BLOCKS.get(key, ()):
+            chosen = [r for r in mine if r["metric"] in metrics]
+            chosen.sort(key=lambda r: (metrics.index(r["metric"]), r["case"]))
+            fs = [fig_by_name[f] for f in figs if f in fig_by_name and f not in placed]
+            placed |= {f["name"] for f in fs}
+            if chosen or fs:
+                blocks.append({"title": name, "rows": [r for r in chosen if not r["reduced"]],
+                               "reduced_rows": [r for r in chosen if r["reduced"]], "figures": fs})
+            used |= {id(r) for r in chosen}
+        rest = sorted((r for r in mine if id(r) not in used), key=lambda r: (r["case"], r["metric"]))
+        if rest:
+            blocks.append({"title": "Other metrics" if blocks else "Metrics",
+                           "rows": [r for r in rest if not r["reduced"]],
+                           "reduced_rows": [r for r in rest if r["reduced"]], "figures": []})
+        out.append({"key": key, "title": title, "what": what, "blocks": blocks})
+    left = [f for f in figures if f["name"] not in placed]
+    return out, left
+
+
+def summary(results_dir: Path, figures: list[dict]) -> list[dict]:
+    """Per regime: the rows of `result_rows` (the paper beside sedflow, the verdict) and the
+    first figure present that shows them."""
+    fig_by_name = {f["name"]: f for f in figures}
+    regimes = []
+    for r in result_rows(results_dir, shown_folder(results_dir)):
+        if not regimes or regimes[-1]["regime"] != r["regime"]:
+            regimes.append({"regime": r["regime"], "rows": [], "figure": None})
+        reg = regimes[-1]
+        reg["rows"].append({**r, "is_reduced": r["reduced"].startswith("**yes")})
+        if reg["figure"] is None:
+            reg["figure"] = next((fig_by_name[f] for f in r["figures"] if f in fig_by_name), None)
+    return regimes
 
 
 def collect_metrics(results_dir: Path) -> list[dict]:
@@ -44,10 +173,14 @@ def collect_metrics(results_dir: Path) -> list[dict]:
 
 def metric_rows(case: str, metrics: dict, reduced: bool) -> list[dict]:
     """The rows of `collect_metrics` of one metrics dict."""
-    return [{"case": case, "metric": name, **m,
+    rows = [{"case": case, "metric": name, **m,
              "kind": m.get("comparison") or ("absolute" if name.endswith("_abs") else "relative"),
-             "report_only": bool(m.get("report_only", False)), "reduced": reduced}
+             "report_only": bool(m.get("report_only", False)), "reduced": reduced,
+             "group": group_of(case, metrics)}
             for name, m in metrics.items()]
+    for r in rows:
+        r["target"], r["verdict"] = target_text(r), verdict_text(r)
+    return rows
 
 
 def series_rows(results_dir: Path) -> list[dict]:
@@ -150,9 +283,11 @@ def make_report(results_dir: Path, out_html: Path, runs_dir: Path = "runs",
         if not figures_dir:
             make_figures(results_dir, fig_dir)
         figures = figure_entries(fig_dir)
+    groups, left_over = grouped(rows, figures)
     context = {"generated": datetime.datetime.now().isoformat(timespec="seconds"),
                "results_dir": shown_folder(results_dir), "metrics": rows, "failed": shortfalls(rows),
                "n_pass": sum(r["pass"] for r in rows), "figures": figures, "runs": runs,
+               "summary": summary(results_dir, figures), "groups": groups, "left_over": left_over,
                "reduced": sorted({r["case"] for r in rows if r["reduced"]}),
                "table3": table3.table3_rows(results_dir), "table3_more": table3.morphodynamic_rows(results_dir),
                "table3_columns": TABLE3_COLUMNS, "table3_source": TABLE3_SOURCE,

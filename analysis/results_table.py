@@ -166,7 +166,8 @@ def _dune_rows(results: dict[str, dict], label: str) -> list[dict]:
         return ", ".join(f"{kinds.get(k, k)} {fmt(m[name]['reference'])}" for k, m in refs.items() if name in m)
 
     def each(name, fmt, extra=lambda m: ""):
-        return "; ".join(f"{_short(c)} ({_start(m)}) {fmt(m[name]['value'])}{extra(m[name])}"
+        return "; ".join(f"{_short(c)}{' (from flat)' if _start(m) == 'flat' else ''} "
+                         f"{fmt(m[name]['value'])}{extra(m[name])}"
                          for c, m in runs if name in m)
 
     formed = [c for c, m in runs if _start(m) == "flat"
@@ -186,7 +187,7 @@ def _dune_rows(results: dict[str, dict], label: str) -> list[dict]:
              "verdict": (f"{red_note}: " + ("no dune has formed from a flat bed" if flat and not formed
                                             else f"formed in {', '.join(_short(c) for c in formed)}"
                                             if formed else "seeded runs only")),
-             "reduced": reduced, "source": src, "figures": ["fig8_side_view", "fig7_space_time"]},
+             "reduced": reduced, "source": src, "figures": ["fig7_space_time", "fig8_side_view"]},
             {"regime": "Case 2: dunes", "result": "wavelength/dp",
              "paper": "Table 3: " + paper("wavelength_over_dp", lambda v: f"{v:g} dp"),
              "sedflow": each("wavelength_over_dp", lambda v: f"{v:.0f}"),

@@ -1,6 +1,10 @@
 """Copy the small results of finished runs into docs/validation/ (committed, linked from
 the README): each case's metrics.json, series.h5 and timing.json, the report's figures, and a table
-of every metric. Usage: python scripts/publish_validation.py [results] [runs] [docs/validation]"""
+of every metric; then, from what docs/validation holds, the results tables of README.md and
+docs/validation/*.md (analysis/results_table.py), report.html and its first screen in headless
+chromium, report_screenshot.png (where chromium is installed).
+Usage: python scripts/publish_validation.py [results] [runs] [docs/validation]
+       python scripts/publish_validation.py --report-only [docs/validation]   (tables, report, screenshot)"""
 import json
 import shutil
 import sys
@@ -48,7 +52,27 @@ def main(results="results", runs="runs", out="docs/validation"):
              "|---|---|---|---|---|---|---|---|", *rows]
     (out / "metrics.md").write_text("\n".join(table) + "\n")
     print(f"published {len(rows)} metrics to {out}")
+    report(out)
+
+
+def report(out="docs/validation"):
+    """The results tables, report.html (from the published results alone: their timing.json
+    copies, the published figures) and report_screenshot.png of docs/validation."""
+    from sedflow.analysis import report_browser, results_table
+    from sedflow.analysis.report import make_report
+    out = Path(out)
+    for f in results_table.update(folder=out):
+        print(f"rewrote the results table in {f}")
+    html = make_report(out, out / "report.html", runs_dir=out, figures_dir=out / "figures")
+    print(f"wrote {html}")
+    if report_browser.chromium():
+        print(f"wrote {report_browser.screenshot(html, out / 'report_screenshot.png')}")
+    else:
+        print("chromium is not installed: report_screenshot.png not remade")
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    if sys.argv[1:2] == ["--report-only"]:
+        report(*sys.argv[2:])
+    else:
+        main(*sys.argv[1:])
