@@ -28,14 +28,14 @@ from sedflow.analysis.dune_metrics import (crest_positions, exner, growth, lee_f
 from sedflow.analysis.dune_plots import q_criterion_figure, side_view_figure, space_time_figure
 from sedflow.analysis.dunes import analyse_dunes, bed_profile, profile_measures
 from sedflow.analysis.metrics import is_reduced, metric
-from sedflow.analysis.numbers import bulk_velocity, channel_scale, gravity, q_star, shields, ug_of
+from sedflow.analysis.numbers import (bulk_velocity, channel_scale, galileo, gravity, q_star, shields,
+                                      shields_poiseuille, ug_of)
 from sedflow.analysis.profiles import sediment_flux
-from sedflow.analysis.references import (CASE2_DURATION, REATTACHMENT, TABLE1_BOX, TABLE3, TABLE3_SOURCE,
-                                         TRANSPORT_FORMULAS)
+from sedflow.analysis.references import CASE2_DURATION, REATTACHMENT, TABLE1_BOX, TABLE3, TABLE3_SOURCE
 from sedflow.analysis.regime import estimated_bed_height
 from sedflow.analysis.settling import schiller_naumann_terminal_velocity
-from sedflow.analysis.transport import wong_parker
-from sedflow.analysis.windows import steady_mask
+from sedflow.analysis.transport import BED_LAWS, REGIME_LAW, bed_law_q_star
+from sedflow.analysis.windows import flux_trend, steady_mask
 from sedflow.coupling.layout import FLUID, PARTICLES
 
 __all__ = ["MIN_TRAVEL_DP", "SEEDED_DURATION", "SEEDED_WINDOW", "dune_metrics", "reattachment_metric",
@@ -158,12 +158,29 @@ def dune_metrics(a: dict, s: dict, kind: str, reduced: bool, shape: dict | None 
                                                     "local interface (by_velocity: by grains with ux > 3 u_term)",
                                          reference_source="the suspended regime: >= 10 % of the flux")
     if "phi" in s:
-        q_ref = float(wong_parker(s["phi"]))
-        m["transport_rate_q_star"] = metric(q_star(s["qp"], s["ug"], dp), q_ref, 0.5 if q_ref > 0 else 1e-3, "-",
-                                            absolute=not q_ref > 0, report_only=True, phi=s["phi"],
-                                            reference_source=f"{TRANSPORT_FORMULAS['wong_parker']['source']} "
-                                                             "at the measured Phi")
+        m["transport_rate_q_star"] = transport_metric(s, kind, reduced)
     return m, ex
+
+
+# the paper's tolerance on each law (issue 32: the laminar 2a within +-30 %, the turbulent
+# ones within +-50 %)
+LAW_TOLERANCE = {"laminar": 0.3, "wong_parker": 0.5, "nielsen": 0.5}
+
+
+def transport_metric(s: dict, kind: str, reduced: bool) -> dict:
+    """The window's q* against the law the paper holds the regime to (transport.REGIME_LAW)
+    at the run's own Phi_Pois / Phi. A window whose flux still drifts (s["flux_steady"]
+    false) is reported, not compared."""
+    law = REGIME_LAW[kind]
+    q_ref = bed_law_q_star(law, s.get("phi_pois", math.nan), s["phi"], s["Ga"])
+    steady = bool(s.get("flux_steady", True))
+    return metric(q_star(s["qp"], s["ug"], s["dp"]), q_ref, LAW_TOLERANCE[law] if q_ref > 0 else 1e-3, "-",
+                  absolute=not q_ref > 0, report_only=reduced or not steady, phi=s["phi"],
+                  phi_pois=s.get("phi_pois"), Ga=s["Ga"], law=law, flux_drift=s.get("flux_drift"), steady=steady,
+                  **({} if steady else {"comparison": "not compared: the flux drifts "
+                                                      f"{s['flux_drift']:+.0%} over the window"}),
+                  reference_source=f"{BED_LAWS[law][0]} at the measured "
+                                   + ("Phi_Pois" if law == "laminar" else "Phi"))
 
 
 def reattachment_metric(flow: dict, height: float, reduced: bool) -> dict:
@@ -197,7 +214,12 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
     lifted, fast = (float(a[k][sel].sum() / total) if total > 0 else 0.0 for k in ("vlifted", "vfast"))
     s.update(scales(s["mean_height"], size[1], fl), u_term=u_term, suspended_fraction=lifted,
              suspended_by_velocity=fast)
-    s.update(transport_stage(run_dir, c, float(sediment_flux(a["vsum"][sel, None], dp, size[0], size[2]).mean()), t_start))
+    qp = sediment_flux(a["vsum"][:, None], dp, size[0], size[2])        # qp(t), Eq. 9, every record
+    trend = flux_trend(t, qp, t_start)
+    s.update(transport_stage(run_dir, c, float(qp[sel].mean()), t_start), flux_drift=trend["drift"],
+             flux_steady=trend["steady"], Ga=galileo(c))
+    # Eq. 7 at the bed's mean height: Re_bulk = ub hf / nu (the flow rate over the bed)
+    s["phi_pois"] = shields_poiseuille(s["ub"] * s["hf"] / fl["nu"], s["Ga"], dp, s["hf"])
     duration = SEEDED_DURATION if shape else CASE2_DURATION[kind]
     why = reductions(size, kind, float(t[-1]), duration) + (["--reduced"] if reduced else [])
     m, ex = dune_metrics(a, s, kind, bool(why), shape)
@@ -220,6 +242,7 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
     with h5py.File(out_dir / "dunes.h5", "w") as f:
         for name in ("x", "time", "h"):
             f[name] = a[name]
+        f["qp"] = qp
         f["displacement"], f["h_moving_frame"], f["q_moving_frame"] = mig["displacement"], ex["h_mean"], ex["q_mean"]
         if flow:
             f["u_near_bed_moving_frame"], f["x_fluid"] = flow["u_near_bed"], flow["x"]

@@ -17,7 +17,7 @@ import pandas as pd  # noqa: E402
 from sedflow.analysis.dune_plots import space_time_figure  # noqa: E402
 from sedflow.analysis.figures import save, table_figure  # noqa: E402
 from sedflow.analysis.table3 import dune_cases, table3_rows  # noqa: E402
-from sedflow.analysis.transport import meyer_peter_mueller, wong_parker  # noqa: E402
+from sedflow.analysis.transport import laminar_bedload, meyer_peter_mueller, wong_parker  # noqa: E402
 
 __all__ = ["FIGURES", "fig10", "fig7", "load_dune_results", "make_dune_figures", "panels", "table3_comparison",
            "table3_figure"]
@@ -85,12 +85,18 @@ def fig10(cases, out_dir: Path) -> Path:
     phi = np.linspace(0.0, 0.6, 200)
     ax.plot(phi, meyer_peter_mueller(phi), "k--", label="Meyer-Peter & Mueller")
     ax.plot(phi, wong_parker(phi), "k:", label="Wong & Parker (2006)")
+    # the laminar small dune is held to the laminar bedload law at its Phi_Pois (§4.3),
+    # which depends on Ga: one line per Ga among the cases shown
+    rates = [c["metrics"].get("transport_rate_q_star") or {} for c in cases]
+    for ga in sorted({q["Ga"] for q in rates if q.get("law") == "laminar" and q.get("Ga")}):
+        ax.plot(phi, laminar_bedload(phi, ga), "k-", lw=0.8, label=f"laminar bedload at Ga {ga:.2g}")
     for c in cases:
         q = c["metrics"].get("transport_rate_q_star")
         if q:
-            ax.scatter(q["phi"], q["value"], marker="^" if c["kind"] == "small_dune" else "D",
+            x = q["phi_pois"] if q.get("law") == "laminar" and q.get("phi_pois") else q["phi"]
+            ax.scatter(x, q["value"], marker="^" if c["kind"] == "small_dune" else "D",
                        facecolor="none" if c["reduced"] else "C0", edgecolor="C0", label=_label(c))
-    ax.set(xlabel=r"$\Phi$", ylabel=r"$q^* = q_p/(u_g d_p)$", yscale="symlog")
+    ax.set(xlabel=r"$\Phi$ ($\Phi_{Pois}$ for the laminar law)", ylabel=r"$q^* = q_p/(u_g d_p)$", yscale="symlog")
     ax.set_yscale("symlog", linthresh=1e-3)
     ax.legend(fontsize=7)
     return save(fig, out_dir, "fig10_transport")

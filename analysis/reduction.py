@@ -29,22 +29,11 @@ import yaml
 from sedflow.analysis.case1 import analyse_case1
 from sedflow.analysis.dune_run import transport_stage
 from sedflow.analysis.numbers import q_star
-from sedflow.analysis.references import qp_regression
-from sedflow.analysis.transport import nielsen, wong_parker
+from sedflow.analysis.transport import BED_LAWS, bed_law_q_star
 from sedflow.analysis.windows import flux_trend
 from sedflow.coupling.layout import FLUID
 
-__all__ = ["LAWS", "changes", "interface_cell", "markdown", "reduction_row", "write_reduction"]
-
-# the paper's law per case family (§4.3, §4.4, Fig. 10, 11), as q*(Phi_Pois, Phi, Ga):
-# laminar bedload (2a) is the viscous regression in qp/qvisc,D = q*/Ga at Phi_Pois
-LAWS = {
-    "laminar": ("1.66 Phi_Pois^3.08 (viscous, Case 1's DNS regression; Aussillous et al. 2013)",
-                lambda phi_pois, phi, ga: ga * float(qp_regression(phi_pois))),
-    "wong_parker": ("Wong & Parker (2006) 3.97 (Phi - 0.0495)^1.5", lambda phi_pois, phi, ga: float(wong_parker(phi))),
-    "nielsen": ("Nielsen (1992) 12 Phi^0.5 (Phi - 0.05)", lambda phi_pois, phi, ga: float(nielsen(phi))),
-}
-
+__all__ = ["changes", "interface_cell", "markdown", "reduction_row", "write_reduction"]
 
 def _flat(d: dict, prefix: str = "") -> dict:
     out = {}
@@ -95,7 +84,7 @@ def reduction_row(run_dir: Path, law: str, baseline: dict, t_start: float | None
     with h5py.File(FLUID.path(run_dir)) as h:
         y_edges = h[FLUID.y_edges][:]
     q = q_star(s["qp_mean"], stage["ug"], dp)
-    ref = LAWS[law][1](s["phi_pois"], stage.get("phi", math.nan), ga)
+    ref = bed_law_q_star(law, s["phi_pois"], stage.get("phi", math.nan), ga)
     trend = flux_trend(a["time"], a["qp"], s["t_start"])
     return {
         "run": run_dir.name, "changes": changes(c, baseline),
@@ -125,7 +114,7 @@ def markdown(rows: list[dict]) -> str:
                      f"{_fmt(r['law_q_star'])} | {ratio} | {_fmt(r['hm_dp'])} | {r['drift']:+.0%} | "
                      f"{_fmt(r['wall_per_simulated_second'], 4)} |")
     laws = sorted({r["law"] for r in rows})
-    notes = [f"- law `{k}`: {LAWS[k][0]}" for k in laws]
+    notes = [f"- law `{k}`: {BED_LAWS[k][0]}" for k in laws]
     return "\n".join(lines + [""] + notes) + "\n"
 
 

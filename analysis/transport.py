@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 from sedflow.analysis.profiles import crossing_height
-from sedflow.analysis.references import TRANSPORT_FORMULAS
+from sedflow.analysis.references import TRANSPORT_FORMULAS, qp_regression
 
-__all__ = ["FORMULAS", "bagnold_suspends", "meyer_peter_mueller", "nielsen", "split_by_solid_fraction",
-           "split_by_velocity", "wong_parker"]
+__all__ = ["BED_LAWS", "FORMULAS", "REGIME_LAW", "bagnold_suspends", "bed_law_q_star", "laminar_bedload", "meyer_peter_mueller",
+           "nielsen", "split_by_solid_fraction", "split_by_velocity", "wong_parker"]
 
 
 def _excess(phi, critical):
@@ -43,8 +43,31 @@ def nielsen(phi):
     return f["coefficient"] * np.sqrt(np.clip(phi, 0.0, None)) * _excess(phi, f["critical"])
 
 
+def laminar_bedload(phi_pois, ga):
+    """Laminar bedload (Aussillous et al. 2013) in the viscous scaling that Case 1's DNS
+    regression follows: qp/qvisc,D = 1.66 Phi_Pois^3.08, and qvisc,D = Ga ug dp, so
+    q* = Ga 1.66 Phi_Pois^3.08."""
+    return ga * qp_regression(phi_pois)
+
+
 FORMULAS = {"meyer_peter_mueller": meyer_peter_mueller, "wong_parker": wong_parker,
             "nielsen": nielsen}
+
+# the law the paper holds each bed regime's flux to (§4.3, §4.4, Figs. 10, 11): the
+# laminar small dune (2a) to the laminar bedload data, the turbulent vortex dune (2b) to
+# Wong-Parker, the suspended case (3) to Nielsen; (source, q*(Phi_Pois, Phi, Ga))
+BED_LAWS = {
+    "laminar": ("1.66 Phi_Pois^3.08 in qp/qvisc,D (laminar bedload, Aussillous et al. 2013; "
+                "Case 1's DNS regression)", lambda phi_pois, phi, ga: laminar_bedload(phi_pois, ga)),
+    "wong_parker": ("Wong & Parker (2006) 3.97 (Phi - 0.0495)^1.5", lambda phi_pois, phi, ga: wong_parker(phi)),
+    "nielsen": ("Nielsen (1992) 12 Phi^0.5 (Phi - 0.05)", lambda phi_pois, phi, ga: nielsen(phi)),
+}
+REGIME_LAW = {"small_dune": "laminar", "vortex_dune": "wong_parker", "suspended": "nielsen"}
+
+
+def bed_law_q_star(law: str, phi_pois: float, phi: float, ga: float) -> float:
+    """q* of BED_LAWS[law] at the run's Phi_Pois (Eq. 7), Phi (u_tau^2/ug^2) and Ga."""
+    return float(BED_LAWS[law][1](phi_pois, phi, ga))
 
 
 def split_by_velocity(vx: np.ndarray, u_term: float, factor: float = 3.0) -> np.ndarray:

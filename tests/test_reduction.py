@@ -73,3 +73,12 @@ def test_reduction_row_of_a_synthetic_bed(tmp_path):
     assert row["wall_per_simulated_second"] == pytest.approx(12.5)
     assert row["law_q_star"] == pytest.approx(row["Ga"] * 1.66 * row["phi_pois"] ** 3.08)
     assert row["ratio"] == pytest.approx(row["q_star"] / row["law_q_star"])
+
+
+def test_laminar_bedload_by_hand():
+    from sedflow.analysis.transport import bed_law_q_star, laminar_bedload
+    # Phi_Pois 0.2, Ga 2.38: 0.2^3.08 = exp(-4.957069) = 0.0070335; x 1.66 = 0.011676; x Ga
+    assert laminar_bedload(0.2, 2.38) == pytest.approx(0.027788, rel=1e-4)
+    assert bed_law_q_star("laminar", 0.2, 99.0, 2.38) == pytest.approx(0.027788, rel=1e-4)
+    # Wong-Parker at Phi 0.12 uses Phi, not Phi_Pois: 3.97 x 0.0705^1.5 = 0.07431
+    assert bed_law_q_star("wong_parker", 99.0, 0.12, 1.0) == pytest.approx(0.074313, rel=1e-4)

@@ -65,6 +65,23 @@ class Domain(_Strict):
                              f"{g[:, 0].sum():g} and {g[:, 1].sum():g})")
         return self
 
+    def y_edges(self) -> np.ndarray:
+        """The mesh's grid lines in y, as blockMesh (v1912 lineDivide) places them: each
+        part gets round(fraction x Ny) cells (the last part the rest), spaced
+        geometrically so that its last cell is `expansion` times its first."""
+        ny, ly = self.cells[1], self.size[1]
+        g = np.array(self.grading_y, dtype=float).reshape(-1, 3)
+        edges, y0, used = [0.0], 0.0, 0
+        for i, (fl, fn, ratio) in enumerate(g):
+            n = ny - used if i == len(g) - 1 else int(ny * fn + 0.5)
+            if n < 1:
+                continue
+            r = ratio ** (1 / (n - 1)) if n > 1 else 1.0
+            widths = r ** np.arange(n)
+            edges.extend(y0 + fl * ly * np.cumsum(widths) / widths.sum())
+            y0, used = y0 + fl * ly, used + n
+        return np.array(edges)
+
 
 class Fluid(_Strict):
     nu: float = Field(gt=0, description="kinematic viscosity, m^2/s")
