@@ -60,6 +60,22 @@ def _env(folder: Path) -> jinja2.Environment:
                               trim_blocks=True, lstrip_blocks=True)
 
 
+def foreign_output(run_dir: Path, name: str) -> str | None:
+    """The case whose records or checkpoints run_dir holds, if not case `name` (a folder
+    rendered for one case and run holds that case's output; the same case rendered again
+    with other settings is its own: `sedflow run` sets the old setup's checkpoint aside)."""
+    run_dir = Path(run_dir)
+    out = run_dir / "output"
+    held = out.is_dir() and any((out / f).exists() for f in ("particles.h5", "fluid.h5", "checkpoint", "timing.json"))
+    if not held:
+        return None
+    try:
+        other = json.loads((run_dir / "metadata.json").read_text())["case"]
+    except (OSError, ValueError, KeyError):
+        other = "unknown (no metadata.json)"
+    return None if other == name else other
+
+
 def render(cfg: CaseConfig, run_dir: Path) -> Path:
     run_dir = Path(run_dir)
     ctx = context(cfg)

@@ -37,15 +37,35 @@ def _overrides(items) -> dict:
     return over
 
 
+def _check_run_dir(a) -> None:
+    """A run folder argument that names a file is one line (not NotADirectoryError)."""
+    run_dir = getattr(a, "run_dir", None)
+    if run_dir is not None:
+        for p in (Path(run_dir), *Path(run_dir).parents):
+            if p.exists() and not p.is_dir():
+                raise ConfigError(f"{run_dir}: {p} is a file, not a folder; give a run folder's path")
+
+
 def _fits_this_machine(run_dir) -> None:
     """Before a run folder's solvers start: does the case fit this machine's memory?"""
     check_machine(load_case(Path(run_dir) / "case.yaml"))
 
 
 def _prepare(a):
-    from sedflow.case import render
-    render(load_case(Path(a.catalogue), a.case, _overrides(a.set)), Path(a.run_dir))
-    print(f"prepared {a.run_dir}")
+    from sedflow.case import foreign_output, render
+    cfg = load_case(Path(a.catalogue), a.case, _overrides(a.set))
+    run_dir = Path(a.run_dir)
+    other = foreign_output(run_dir, cfg.name)
+    if other and not a.force:
+        raise ConfigError(f"{run_dir} holds the output of case {other} ({run_dir / 'output'}): prepare {cfg.name} "
+                          f"in another folder, or give --force to render it over them")
+    render(cfg, run_dir)
+    if other:
+        print(f"prepared {a.run_dir} for {cfg.name} over case {other}'s folder: its output ({run_dir / 'output'}) "
+              f"and OpenFOAM time folders are left as they are; `sedflow run` moves them to output/superseded/ "
+              f"where they have a checkpoint, and otherwise writes its records over them")
+    else:
+        print(f"prepared {a.run_dir}")
 
 
 def _mesh(a):
@@ -166,8 +186,10 @@ def main(argv=None) -> int:
     leave_slurm_step()
     ap = argparse.ArgumentParser(prog="sedflow", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    _catalogue_command(sub, "prepare", "render a run folder from a catalogue entry", _prepare,
-                       "override a config entry, e.g. --set domain.cells=[4,15,4]")
+    p = _catalogue_command(sub, "prepare", "render a run folder from a catalogue entry", _prepare,
+                           "override a config entry, e.g. --set domain.cells=[4,15,4]")
+    p.add_argument("--force", action="store_true",
+                   help="render over a folder that holds another case's output (which is left alone)")
     p = _catalogue_command(sub, "bed-check", "does the case's coupling leave a settled bed in still water at "
                            "rest? (a small column of its bed; exit 3 if not)", _bed_check, "override a config entry")
     p.add_argument("--exchanges", type=int, default=400)
@@ -225,6 +247,7 @@ def main(argv=None) -> int:
     p.set_defaults(func=_report)
     a = ap.parse_args(argv)
     try:
+        _check_run_dir(a)
         rc = a.func(a)
     except ConfigError as e:
         print(f"sedflow: config error: {e}", file=sys.stderr)
@@ -232,8 +255,13 @@ def main(argv=None) -> int:
     except Exception as e:  # noqa: BLE001 - solver failures end the run with their log path
         from sedflow.coupling.exchange import SolverError
         from sedflow.coupling.dem import DEMError
+        from sedflow.coupling.storage import explain
         if isinstance(e, (SolverError, DEMError, RuntimeError, FileNotFoundError)):
             print(f"sedflow: {type(e).__name__}: {e}", file=sys.stderr)
+            return 1
+        line = isinstance(e, OSError) and explain(e, Path(getattr(a, "run_dir", ".")).resolve())
+        if line:                    # a full disk, an unwritable folder
+            print(f"sedflow: StorageError: {line}", file=sys.stderr)
             return 1
         raise
     return rc or 0

@@ -7,6 +7,7 @@ contiguous, cells in OpenFOAM order, vectors row-major.
 from __future__ import annotations
 
 import os
+import re
 import select
 import subprocess
 import time
@@ -92,7 +93,9 @@ def last_words(log: Path, lines: int = 400) -> str:
         return ""
     times = [ln.split("=", 1)[1].strip() for ln in tail if ln.startswith("Time = ")]
     when = f" at Time = {times[-1]}" if times else ""
-    courant = [ln.rsplit("max:", 1)[1].strip() for ln in tail if ln.startswith("Courant Number mean:")]
+    # a log cut short (a full disk) may end inside a line: only whole ones are read
+    courant = [ln.rsplit("max:", 1)[1].strip() for ln in tail if ln.startswith("Courant Number mean:")
+               and re.fullmatch(r"[-+0-9.eE]+", ln.rsplit("max:", 1)[-1].strip())]
     co = f", last Courant number {float(courant[-1]):.3g}" if courant else ""
     for i, ln in enumerate(tail):
         if "Floating point exception" in ln or "sigFpe" in ln:

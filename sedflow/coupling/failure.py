@@ -25,14 +25,39 @@ def die_with_parent() -> None:
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)
 
 
+def reserve(path) -> str:
+    """The file the supervisor fills with blanks before the run (`reserve_file`), which
+    `report` overwrites in place and renames to `path`: on a full disk a new file could
+    not be written (the tester's empty failure.json)."""
+    return os.path.join(os.path.dirname(path), "." + os.path.basename(path) + ".reserve")
+
+
+def reserve_file(path, size: int = 8192) -> None:
+    with open(reserve(path), "w") as fh:
+        fh.write(" " * size)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
 def report(kind: str, message: str) -> None:
     """To the supervisor's failure file if there is one (it tells the user), else stderr."""
     path = os.environ.get(ENV)
+    text = json.dumps({"type": kind, "message": message})
     if path:
-        with open(path, "w") as fh:
-            json.dump({"type": kind, "message": message}, fh)
-    else:
-        print(f"sedflow: {kind}: {message}", file=sys.stderr, flush=True)
+        try:
+            spare = reserve(path)
+            if os.path.exists(spare):
+                with open(spare, "r+") as fh:
+                    fh.write(text)
+                    fh.truncate()
+                os.replace(spare, path)
+            else:
+                with open(path, "w") as fh:
+                    fh.write(text)
+            return
+        except OSError:
+            pass                    # then stderr, which the user sees too
+    print(f"sedflow: {kind}: {message}", file=sys.stderr, flush=True)
 
 
 class Watchdog:

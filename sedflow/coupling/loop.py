@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -38,6 +39,7 @@ from sedflow.coupling.fluid import FluidSolver, set_start_time
 from sedflow.coupling.layout import FLUID, OUTPUT, PARTICLES
 from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
+from sedflow.coupling.storage import ensure_room, explain, quiet_storage_faults, short_of_space
 from sedflow.coupling.supervisor import Heartbeat
 from sedflow.foam import run_utility
 
@@ -225,6 +227,7 @@ class Cadence:
         every = self.cfg.output.checkpoint_interval
         if every and (k % every == 0 or k == self.n):    # the end too: a longer run goes on from it
             self.heartbeat.beat(self.cfg.coupling.timeout + 60, force=True)
+            ensure_room(self.ckpt.folder.parent.parent, self.ckpt.folder)
             fluid_time = self.fluid.checkpoint(x.flow.drive)
             self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows()},
                            x.pending)
@@ -335,9 +338,20 @@ def main(argv=None) -> int:
     args = transport_class(transport).bootstrap(cfg.dem.ranks)
     if args is None:                                # a rank that served its transport
         return 0
+    run_dir = Path(a.run_dir).resolve()
+    quiet_storage_faults()
     try:
-        couple(Path(a.run_dir), transport, a.fresh, args)
-    except (SolverError, DEMError) as e:
+        couple(run_dir, transport, a.fresh, args)
+    except Exception as e:      # noqa: BLE001 - told in one line where it is understood
+        # a full disk or an unwritable folder, whichever writer met it first (a solver
+        # may die of it its own way): one line, not h5py's stack
+        line = (explain(e, run_dir) if isinstance(e, OSError) else None) or short_of_space(run_dir)
+        if line:
+            report("StorageError", line)
+            sys.stdout.flush()
+            os._exit(1)         # HDF5's exit handlers crash on the files they could not flush
+        if not isinstance(e, (SolverError, DEMError)):
+            raise
         report(type(e).__name__, str(e))
         return 1
     return 0

@@ -43,9 +43,18 @@ class Recorder:
                            if isinstance(obj, h5py.Dataset) and obj.maxshape[0] is None else None)
         return out
 
-    def __exit__(self, *_):
-        self._flush()      # also on failure: what was computed is kept
-        self.h5.close()
+    def __exit__(self, failed, *_):
+        try:
+            self._flush()      # also on failure: what was computed is kept
+        except Exception:      # noqa: BLE001 - failing already (a full disk): its own error is told
+            if failed is None:
+                raise
+        finally:
+            try:
+                self.h5.close()
+            except Exception:  # noqa: BLE001 - as above
+                if failed is None:
+                    raise
 
     BUFFERED = (PARTICLES.momentum_fluid, PARTICLES.momentum_particles)
 

@@ -22,8 +22,9 @@ from pathlib import Path
 from sedflow.config import check_machine, load_case
 from sedflow.coupling.dem import DEMError, transport_class
 from sedflow.coupling.exchange import SolverError
-from sedflow.coupling.failure import ENV as failure_env, die_with_parent
+from sedflow.coupling.failure import ENV as failure_env, die_with_parent, reserve, reserve_file
 from sedflow.coupling.fluid import remove_exchange_dir
+from sedflow.coupling.storage import StorageError, short_of_space
 
 __all__ = ["run_case", "check_ranks", "Heartbeat"]
 
@@ -104,6 +105,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     lock = _lock(out / "run.lock")              # before anything of a live run is touched
     failure = out / "failure.json"
     failure.unlink(missing_ok=True)
+    reserve_file(failure)           # room for the child's report when the disk fills
     cmd = [sys.executable, "-m", "sedflow.coupling.loop", str(run_dir)]
     cmd += (["--transport", transport] if transport else []) + (["--fresh"] if fresh else [])
     # One BLAS thread: the loop alternates with the solvers, and an idle OpenBLAS worker
@@ -131,17 +133,29 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
                 pass
             remove_exchange_dir(run_dir / "fluid" / "exchange")
             signal.signal(signal.SIGTERM, previous)
+    Path(reserve(failure)).unlink(missing_ok=True)
     if rc == 0:
         return json.loads((out / "timing.json").read_text())
-    if failure.exists():
-        f = json.loads(failure.read_text())
-        raise (DEMError if f["type"] == "DEMError" else SolverError)(f["message"])
+    f = _reported(failure) or {}
+    disk = f.get("type") != "StorageError" and short_of_space(run_dir)     # a solver that died of a full disk
+    if disk:
+        raise StorageError(disk)
+    if f:
+        raise {"DEMError": DEMError, "StorageError": StorageError}.get(f["type"], SolverError)(f["message"])
     log = run_dir / "dem" / "log.liggghts"
     errors = [l for l in log.read_text(errors="replace").splitlines() if "ERROR" in l] if log.exists() else []
     if errors:
         raise DEMError(f"LIGGGHTS stopped: {errors[-1].strip()}; log: {log}")
     raise SolverError(f"the coupling process of {cfg.name} died (exit {rc}); "
                       f"logs: {log}, {run_dir / 'fluid' / 'log.sedflowFoam'}")
+
+
+def _reported(failure: Path) -> dict | None:
+    """The child's report, if it wrote a whole one."""
+    try:
+        return json.loads(failure.read_text())
+    except (OSError, ValueError):
+        return None
 
 
 def _supervise(child: subprocess.Popen, beat: Path, failure: Path, name: str) -> int:
