@@ -1,6 +1,7 @@
 """CI smoke: a tiny Case 1 through the whole Snakemake pipeline to the HTML report
 (settle in LIGGGHTS -> mesh -> coupled run -> metrics -> figures -> report)."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -26,6 +27,10 @@ def test_smoke_case_through_snakemake(tmp_path):
     res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/laptop", "validate_smoke"],
                          cwd=tmp_path, capture_output=True, text=True, timeout=900)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    # what the user sees between and during jobs: the case and step, the run's time and ETA
+    out = res.stdout + res.stderr
+    assert "[case1a_smoke] coupled run" in out and "[case1a_smoke] settle" in out
+    assert re.search(r"^\[case1a_smoke\] t = [\d.]+/[\d.]+ s  exchange \d+/\d+ .* ETA ", out, flags=re.M), out[-3000:]
     run = tmp_path / "runs" / "case1a_smoke"
     bed = json.loads((run / "dem" / "bed.json").read_text())
     assert bed["grains"] == 560 and bed["frozen"] > 50

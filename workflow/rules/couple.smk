@@ -4,6 +4,8 @@
 rule prepare:
     # The case's own resolved entry is a parameter, not the catalogue file: editing one
     # case (or the catalogue's layout) reruns only the cases whose settings changed.
+    message:
+        "[{wildcards.case}] prepare: the run folder runs/{wildcards.case}/ from its catalogue entry"
     output:
         "runs/{case}/case.yaml",
     params:
@@ -16,6 +18,8 @@ rule prepare:
 
 rule settle:
     # the initial bed: LIGGGHTS alone, random positions, gravity, collisions, no fluid
+    message:
+        "[{wildcards.case}] settle: the initial bed, LIGGGHTS alone until every grain is still (follow it: tail -f {log})"
     input:
         "runs/{case}/case.yaml",
     output:
@@ -27,6 +31,8 @@ rule settle:
 
 
 rule mesh:
+    message:
+        "[{wildcards.case}] mesh: blockMesh and the initial flow over the settled bed"
     input:
         bed_input,
     output:
@@ -37,6 +43,8 @@ rule mesh:
 
 rule spinup:
     # flow over the frozen settled bed (fluid.spinup s); its last fields become fluid/0
+    message:
+        "[{wildcards.case}] spin-up: the flow alone over the frozen bed for fluid.spinup s (follow it: tail -f {log})"
     input:
         "runs/{case}/fluid/constant/polyMesh/boundary",
     output:
@@ -58,6 +66,8 @@ rule bed_check:
     # a column of the case's bed in still water must stay at rest under its coupling
     # (exit 3 otherwise: lower coupling.dem_steps_per_exchange); sedflow/bed_check.py
     # (results/<case>_bed_check/metrics.json: the report lists it with the other checks)
+    message:
+        "[{wildcards.case}] bed check: a column of its bed in still water must stay at rest (log {log})"
     output:
         "results/{case}_bed_check/metrics.json",
     params:
@@ -75,6 +85,8 @@ rule couple:
     # timing.json marks a finished run. The records (output/particles.h5, fluid.h5) are
     # not declared outputs: Snakemake would delete them before rerunning a killed run,
     # which instead resumes from its last checkpoint and appends to them.
+    message:
+        "[{wildcards.case}] coupled run to coupling.end_time: a progress line every output.progress_interval s (simulated time, exchange, speed, wall, ETA; also in {log})"
     input:
         couple_input,
     output:

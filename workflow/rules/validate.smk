@@ -3,6 +3,8 @@
 
 
 rule settling_metrics:
+    message:
+        "[settling] metrics: terminal velocity against Schiller-Naumann"
     input:
         "runs/settling/output/timing.json",
     output:
@@ -12,6 +14,8 @@ rule settling_metrics:
 
 
 rule cloud_metrics:
+    message:
+        "[cloud] metrics: momentum books, grains at rest"
     input:
         "runs/cloud/output/timing.json",
     output:
@@ -21,6 +25,8 @@ rule cloud_metrics:
 
 
 rule packed_bed_metrics:
+    message:
+        "[packed_bed] metrics: the pressure gradient against Ergun"
     input:
         "runs/packed_bed/output/timing.json",
     output:
@@ -33,6 +39,8 @@ rule packed_bed_metrics:
 # each of these rules takes the cases of its analysis and declares the files it writes.
 rule case1_metrics:
     # a flat bed in motion (Case 1 and the user's own): metrics.json and series.h5
+    message:
+        "[{wildcards.case}] metrics of a flat bed in motion (flux, mobile layer, hf, eps_bed)"
     input:
         "runs/{case}/output/timing.json",
     output:
@@ -45,6 +53,8 @@ rule case1_metrics:
 
 rule dune_metrics:
     # bed forms: h(x, t), height, wavelength, migration speed, q* and Phi (Table 3, Fig. 7, 10)
+    message:
+        "[{wildcards.case}] dune metrics (height, wavelength, migration, Exner ratio)"
     input:
         "runs/{case}/output/timing.json",
     output:
@@ -57,6 +67,8 @@ rule dune_metrics:
 
 rule suspended_metrics:
     # Case 3: law of the wall, Cf, Reynolds stresses, q* against Nielsen, suspended share
+    message:
+        "[{wildcards.case}] suspended-load metrics (law of the wall, q*, suspended share)"
     input:
         "runs/{case}/output/timing.json",
     output:
@@ -69,6 +81,8 @@ rule suspended_metrics:
 
 rule les_check:
     # the clear-water LES check: the spin-up alone against the law of the wall
+    message:
+        "[les_check] the clear-water LES against the law of the wall"
     input:
         "runs/les_check/output/spinup.json",
     output:
@@ -93,6 +107,8 @@ rule case2b_seeded_les:
     # Fig. 9 on a mesh that sheds: the spin-up of case2b_seeded_les (the flow alone over the
     # frozen seeded 2b dune) drawn as Q iso-surfaces, with its mesh, time, Courant number
     # and the mean flow's reattachment length in flow_check.json (analysis/dune_les.py)
+    message:
+        "[case2b_seeded_les] Fig. 9: Q-criterion over the frozen seeded dune"
     input:
         "runs/case2b_seeded_les/output/spinup.json",
     output:
@@ -108,6 +124,8 @@ ruleorder: case2b_seeded_les_bed > settle
 rule sweep_figures:
     # a catalogue sweep (e.g. case3_sweep: Fig. 16) as one target: every member's metrics,
     # then the transport figures of the members
+    message:
+        "[{wildcards.sweep}] the sweep's transport figures"
     input:
         lambda wc: [f"results/{c}/metrics.json" for c in SWEEPS[wc.sweep]],
     output:
@@ -122,6 +140,8 @@ rule sweep_figures:
 
 rule metrics:
     # any other case: `sedflow metrics` says which regimes have an analysis
+    message:
+        "[{wildcards.case}] metrics"
     input:
         "runs/{case}/output/timing.json",
     output:
@@ -151,6 +171,8 @@ def convergence_inputs(wc):
 rule convergence:
     # Case 1's convergence study as one table (analysis/convergence.py); run it with
     # --keep-going, so that a member that fails leaves its error in the table
+    message:
+        "[convergence] Case 1's convergence table"
     input:
         convergence_inputs,
     output:
@@ -165,6 +187,8 @@ rule convergence:
 rule regime_map:
     # Fig. 2: every bed case of the catalogue in (Re, Ga); the run cases marked with the
     # regime their own measured metrics show (results/, else the committed docs/validation/)
+    message:
+        "[regime map] Fig. 2: every bed case in (Re, Ga)"
     input:
         expand("results/{case}/metrics.json", case=config["case1_series"] + extra_cases()),
     output:
@@ -178,6 +202,8 @@ rule regime_map:
 
 rule table3:
     # Table 3 side by side: the paper's CFD-DEM, DNS and experiments beside the seeded runs
+    message:
+        "[table3] Table 3 side by side"
     input:
         expand("results/{case}/metrics.json", case=dune_series()),
     output:
@@ -196,6 +222,8 @@ def report_inputs(wc):
 
 rule report:
     # figures (PNG + SVG) and the self-contained HTML report of every result present
+    message:
+        "[report] figures and results/{wildcards.name}.html"
     input:
         report_inputs,
     output:
@@ -210,6 +238,8 @@ rule report:
 rule bench_overhead:
     # Case 1a's settled bed, default scheme, each DEM transport: shares, overhead ratio,
     # wall over LIGGGHTS alone
+    message:
+        "[bench_overhead] coupling overhead benchmark"
     input:
         "runs/bench_overhead/fluid/constant/polyMesh/boundary",
     output:
@@ -220,6 +250,8 @@ rule bench_overhead:
 
 rule bench_dunes:
     # the reduced Case 2a bed: the same figures for the dune settings
+    message:
+        "[bench_dunes] the reduced 2a bed benchmark"
     input:
         "runs/bench_dunes/fluid/constant/polyMesh/boundary",
     output:
@@ -230,6 +262,8 @@ rule bench_dunes:
 
 rule bench_scaling:
     # 10,000 to 330,000 grains, a few exchanges each: cost per grain-step, parts, memory
+    message:
+        "[bench_scaling] 10,000 to 330,000 grains"
     output:
         "results/bench_scaling/metrics.json",
     shell:
@@ -238,6 +272,8 @@ rule bench_scaling:
 
 rule bench_parallel:
     # (DEM ranks, fluid ranks) arrangements on the Case-1a-sized run; metrics.json + table.md
+    message:
+        "[bench_parallel] rank arrangements"
     output:
         "results/bench_parallel/metrics.json",
     shell:
