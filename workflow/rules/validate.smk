@@ -184,6 +184,20 @@ rule convergence:
         "python -m sedflow.analysis.convergence {config[catalogue]} results runs results/convergence {params.cases}"
 
 
+rule reduction:
+    # Case 2a's flat-bed reduction table (analysis/reduction.py): each run's flux against
+    # the laminar bedload law, what it changed against the first (the baseline)
+    input:
+        expand("runs/{case}/output/timing.json", case=config["reduction_study"]),
+    output:
+        "results/reduction/table.md",
+        "results/reduction/reduction.json",
+    params:
+        runs=" ".join(f"runs/{c}" for c in config["reduction_study"]),
+    shell:
+        "python -m sedflow.analysis.reduction results/reduction {params.runs}"
+
+
 rule regime_map:
     # Fig. 2: every bed case of the catalogue in (Re, Ga); the run cases marked with the
     # regime their own measured metrics show (results/, else the committed docs/validation/)
