@@ -14,9 +14,27 @@ from pathlib import Path
 def verdict(m: dict) -> str:
     """A report-only metric (every metric of a reduced run, and diagnostics) is shown, not
     held to its tolerance."""
-    if m.get("report_only"):
+    if m.get("report_only") or m.get("reduced"):
         return "report only"
     return "pass" if m["pass"] else "**FAIL**"
+
+
+def metrics_table(out) -> list[str]:
+    """metrics.md: every metric published so far (not only this call's results), its target
+    as the report writes it ("≤ 1.1", "15 ± 5 %") and its verdict; returns the rows."""
+    from sedflow.analysis.report import metric_rows
+    from sedflow.analysis.metrics import is_reduced
+    out, rows = Path(out), []
+    for metrics in sorted(out.glob("*/metrics.json")):
+        case, timing = metrics.parent.name, metrics.parent / "timing.json"
+        wall = f"{json.loads(timing.read_text())['total_wall_seconds']:.0f}" if timing.exists() else ""
+        m = json.loads(metrics.read_text())
+        for r in metric_rows(case, m, is_reduced(m)):
+            rows.append(f"| {case}{' (reduced)' if r['reduced'] else ''} | {r['metric']} | {r['value']:.4g} | "
+                        f"{r['target']} | {r['unit']} | {verdict(r)} | {wall} |")
+    table = ["| case | metric | value | target | unit | | wall s |", "|---|---|---|---|---|---|---|", *rows]
+    (out / "metrics.md").write_text("\n".join(table) + "\n")
+    return rows
 
 
 def main(results="results", runs="runs", out="docs/validation"):
@@ -33,14 +51,6 @@ def main(results="results", runs="runs", out="docs/validation"):
         timing = runs / case / "output" / "timing.json"
         if timing.exists():
             shutil.copy(timing, dest / "timing.json")
-    # the table covers everything published so far, not only this call's results
-    rows = []
-    for metrics in sorted(out.glob("*/metrics.json")):
-        case, timing = metrics.parent.name, metrics.parent / "timing.json"
-        wall = f"{json.loads(timing.read_text())['total_wall_seconds']:.0f}" if timing.exists() else ""
-        for name, m in json.loads(metrics.read_text()).items():
-            rows.append(f"| {case} | {name} | {m['value']:.4g} | {m['reference']:.4g} | "
-                        f"{m['tolerance']:g} | {m['unit']} | {verdict(m)} | {wall} |")
     for figs in results.glob("*report_figures"):
         dest = out / "figures"
         dest.mkdir(parents=True, exist_ok=True)
@@ -48,9 +58,7 @@ def main(results="results", runs="runs", out="docs/validation"):
             shutil.copy(png, dest / png.name)
         for csv in figs.glob("*.csv"):
             shutil.copy(csv, dest / csv.name)
-    table = ["| case | metric | value | reference | tolerance | unit | | wall s |",
-             "|---|---|---|---|---|---|---|---|", *rows]
-    (out / "metrics.md").write_text("\n".join(table) + "\n")
+    rows = metrics_table(out)
     print(f"published {len(rows)} metrics to {out}")
     report(out)
 
@@ -61,6 +69,7 @@ def report(out="docs/validation"):
     from sedflow.analysis import report_browser, results_table
     from sedflow.analysis.report import make_report
     out = Path(out)
+    metrics_table(out)
     for f in results_table.update(folder=out):
         print(f"rewrote the results table in {f}")
     html = make_report(out, out / "report.html", runs_dir=out, figures_dir=out / "figures")
