@@ -385,6 +385,12 @@ cases:
     dem: {ranks: 1, transport: library}
     coupling: {end_time: 0.5, dem_steps_per_exchange: 40}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
+  # the same with the y mesh graded towards the bed (issue 32: 1 dp cells at the surface
+  # starve a bed of its flux): 0.2 mm = 0.4 dp up to 4 mm (the bed's top is at ~2.3 mm),
+  # then 30 cells growing 6x to the free-slip top (50 cells in y)
+  case3_laptop_graded:
+    extends: case3_laptop
+    domain: {cells: [40, 50, 6], grading_y: [[0.2, 0.4, 1.0], [0.8, 0.6, 6.0]]}
 
   # The clear-water LES check (issue 10): the spin-up stage alone, LES in an open channel
   # over a frozen bed of two simple cubic layers of grains (roughness ks = dp), at a
