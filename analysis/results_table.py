@@ -48,6 +48,11 @@ def _short(case: str) -> str:
     return case.removeprefix("case").removesuffix("_laptop")
 
 
+def _source(label: str, cases: list[str]) -> str:
+    """folder/case/metrics.json, or folder/{a,b}/metrics.json for several."""
+    return f"{label}/{cases[0]}/metrics.json" if len(cases) == 1 else f"{label}/{{{','.join(cases)}}}/metrics.json"
+
+
 def _reduced_text(metrics: list[dict]) -> str:
     times = sorted({round(m["simulated_time"]["value"], 2) for m in metrics if "simulated_time" in m})
     reduced = any(is_reduced(m) for m in metrics)
@@ -154,7 +159,7 @@ def _dune_rows(results: dict[str, dict], label: str) -> list[dict]:
     runs = _dune_runs(results)
     if not runs:
         return []
-    src = f"{label}/{{{','.join(c for c, _ in runs)}}}/metrics.json"
+    src = _source(label, [c for c, _ in runs])
     reduced = _reduced_text([m for _, m in runs])
     is_red = any(is_reduced(m) for _, m in runs)
     refs = {}
@@ -207,12 +212,13 @@ def _case3_rows(results: dict[str, dict], label: str) -> list[dict]:
     runs = [(c, m) for c, m in results.items() if c.startswith("case3") and "transport_rate_q_star" in m]
     if not runs:
         return []
-    src = f"{label}/{{{','.join(c for c, _ in runs)}}}/metrics.json"
+    src = _source(label, [c for c, _ in runs])
     is_red = any(is_reduced(m) for _, m in runs)
     parts = []
     for c, m in runs:
         q = m["transport_rate_q_star"]
-        s = f"{_short(c)} q* {q['value']:.3g} against {q['reference']:.3g} ({_x(q['value'] / q['reference'])})"
+        s = (f"{_short(c) + ' ' if len(runs) > 1 else ''}q* {q['value']:.3g} against {q['reference']:.3g} "
+             f"({_x(q['value'] / q['reference'])})")
         if "phi" in q:
             s += f" at Φ {q['phi']:.3f}"
         if "suspended_fraction" in m:
@@ -242,8 +248,8 @@ def markdown(rows: list[dict]) -> str:
     """The rows as a Markdown table (no date, no machine: the same results give the same text)."""
     out = ["| paper result | paper | sedflow | verdict | reduced | from |", "|---|---|---|---|---|---|"]
     for r in rows:
-        cells = [f"{r['regime']}: **{r['result']}**", r["paper"], r["sedflow"], r["verdict"], r["reduced"],
-                 f"`{r['source']}`"]
+        cells = [f"{r['regime'].split(':')[0]}: **{r['result']}**", r["paper"], r["sedflow"], r["verdict"],
+                 r["reduced"], f"`{r['source']}`"]
         out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(out)
 
