@@ -59,8 +59,8 @@ def test_a_marker_with_a_regime_keeps_its_rows(tmp_path):
     text = f"{rt.BEGIN_PREFIX} Case 3 -->\nold\n{rt.END}\n{rt.BEGIN}\n{rt.END}\n"
     out = rt.replace_between(text, rt._block(rows))
     first, second = out.split(rt.END)[:2]
-    assert "Case 3: suspended" in first and "Case 1: flat" not in first
-    assert "Case 3: suspended" in second and "Case 1: flat" in second
+    assert "Case 3: **b**" in first and "Case 1: **a**" not in first
+    assert "Case 3: **b**" in second and "Case 1: **a**" in second
     assert rt.replace_between(out, rt._block(rows)) == out
     with pytest.raises(ValueError):
         rt.replace_between("no markers", rt._block(rows))
