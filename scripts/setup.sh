@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PREFIX=${SEDFLOW_PREFIX:-/opt/sedflow}
 # libgl1 ... libxt6: VTK's off-screen rendering (pyvista, Fig. 9) on a machine without X;
-# chromium: the headless browser that opens the HTML report (tests/test_report_browser.py)
+# chromium: the headless browser that opens the HTML report (tests/test_report.py)
 pkgs="openfoam liggghts libliggghts-dev build-essential flex bison zlib1g-dev libopenmpi-dev openmpi-bin dpkg-dev python3-venv libgl1 libegl1 libosmesa6 libgl1-mesa-dri libxrender1 libxt6 chromium"
 stamp=$PREFIX/.apt-done-$(echo "$pkgs" | md5sum | cut -c1-8)    # a new package list installs again
 if [ ! -f "$stamp" ]; then
