@@ -58,7 +58,7 @@ def _run(args: list[str], timeout: float) -> subprocess.CompletedProcess:
     with tempfile.TemporaryDirectory() as profile:
         # --no-sandbox: chromium refuses to run as root otherwise (CI, the set-up machine)
         cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-               "--no-first-run", "--disable-extensions", f"--user-data-dir={profile}",
+               "--no-first-run", "--disable-extensions", "--disable-dev-shm-usage", f"--user-data-dir={profile}",
                f"--window-size={SCREEN[0]},{SCREEN[1]}", "--virtual-time-budget=10000", *args]
         env = {**os.environ, "HOME": profile}
         return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
