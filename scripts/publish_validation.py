@@ -70,6 +70,8 @@ def report(out="docs/validation"):
     from sedflow.analysis.report import make_report
     out = Path(out)
     metrics_table(out)
+    import docs_figures                     # scripts/docs_figures.py: the pages' own figures
+    docs_figures.main(out)
     for f in results_table.update(folder=out):
         print(f"rewrote the results table in {f}")
     html = make_report(out, out / "report.html", runs_dir=out, figures_dir=out / "figures")
