@@ -61,7 +61,7 @@ def _run(args: list[str], timeout: float) -> subprocess.CompletedProcess:
                "--no-first-run", "--disable-extensions", "--disable-dev-shm-usage", f"--user-data-dir={profile}",
                f"--window-size={SCREEN[0]},{SCREEN[1]}", "--virtual-time-budget=10000", *args]
         env = {**os.environ, "HOME": profile}
-        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env, check=False)
 
 
 def inspect(report: Path, timeout: float = 120) -> dict:

@@ -22,8 +22,8 @@ def verdict(m: dict) -> str:
 def metrics_table(out) -> list[str]:
     """metrics.md: every metric published so far (not only this call's results), its target
     as the report writes it ("≤ 1.1", "15 ± 5 %") and its verdict; returns the rows."""
-    from sedflow.analysis.report import metric_rows
     from sedflow.analysis.metrics import is_reduced
+    from sedflow.analysis.report import metric_rows
     out, rows = Path(out), []
     for metrics in sorted(out.glob("*/metrics.json")):
         case, timing = metrics.parent.name, metrics.parent / "timing.json"
@@ -70,7 +70,7 @@ def report(out="docs/validation"):
     from sedflow.analysis.report import make_report
     out = Path(out)
     metrics_table(out)
-    import docs_figures                     # scripts/docs_figures.py: the pages' own figures
+    import docs_figures  # scripts/docs_figures.py: the pages' own figures
     docs_figures.main(out)
     for f in results_table.update(folder=out):
         print(f"rewrote the results table in {f}")

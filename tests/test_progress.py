@@ -18,10 +18,10 @@ def test_every_job_of_the_smoke_pipeline_says_which_case_and_what(tmp_path):
         (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
     snakemake = Path(sys.executable).with_name("snakemake")
     res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/laptop", "-n", "validate_smoke"],
-                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
+                         cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
-    jobs = re.findall(r"^Job \d+: (.*)$", out, flags=re.M)
+    jobs = re.findall(r"^Job \d+: (.*)$", out, flags=re.MULTILINE)
     for what in ("prepare", "settle", "mesh", "coupled run", "metrics of a flat bed"):
         assert any(j.startswith(f"[case1a_smoke] {what}") for j in jobs), (what, jobs)
     assert any("ETA" in j and "runs/case1a_smoke/couple.log" in j for j in jobs), jobs
