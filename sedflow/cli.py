@@ -258,7 +258,7 @@ def main(argv=None) -> int:
         from sedflow.coupling.storage import explain
         if isinstance(e, (SolverError, DEMError, RuntimeError, FileNotFoundError)):
             print(f"sedflow: {type(e).__name__}: {e}", file=sys.stderr)
-            return 1
+            return getattr(e, "exit_status", 1)        # RunStopped: 75, run again to go on
         line = isinstance(e, OSError) and explain(e, Path(getattr(a, "run_dir", ".")).resolve())
         if line:                    # a full disk, an unwritable folder
             print(f"sedflow: StorageError: {line}", file=sys.stderr)

@@ -23,6 +23,7 @@ import argparse
 import contextlib
 import json
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -40,10 +41,10 @@ from sedflow.coupling.layout import FLUID, OUTPUT, PARTICLES
 from sedflow.coupling.mesh import CouplingFields, Grid
 from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
 from sedflow.coupling.storage import ensure_room, explain, quiet_storage_faults, short_of_space
-from sedflow.coupling.supervisor import Heartbeat
+from sedflow.coupling.supervisor import STOP_FILE, Heartbeat
 from sedflow.foam import run_utility
 
-__all__ = ["couple", "EXCHANGES", "Exchange", "PipelinedExchange", "AdaptiveTimeout", "PartClock", "Progress"]
+__all__ = ["couple", "EXIT_STOPPED", "EXCHANGES", "StopRequest", "Stopped", "Exchange", "PipelinedExchange", "AdaptiveTimeout", "PartClock", "Progress"]
 
 
 class Progress:
@@ -204,6 +205,29 @@ class PipelinedExchange(Exchange):
 EXCHANGES = {"sequential": Exchange, "pipelined": PipelinedExchange}
 
 
+EXIT_STOPPED = 75     # sysexits' EX_TEMPFAIL: stopped on request with a checkpoint; run again to go on
+
+
+class Stopped(Exception):
+    """The run stopped on request (SIGUSR1, SIGTERM) at an exchange, its checkpoint written."""
+
+
+class StopRequest:
+    """SIGUSR1 or SIGTERM to the coupling child asks it to stop at the next exchange with
+    a checkpoint (the supervisor forwards its own, and a job's time limit, as SIGUSR1).
+    Taken only once both solvers run: until then the child has them ignored (the
+    supervisor's preexec), and so the solvers it starts keep them ignored."""
+
+    def __init__(self, file: Path):
+        """file: the supervisor's request, made while this child had the signals ignored."""
+        self.signal: str | None = "SIGUSR1" if file.exists() else None
+        for sig in (signal.SIGUSR1, signal.SIGTERM):
+            signal.signal(sig, self._handle)
+
+    def _handle(self, signum, frame) -> None:
+        self.signal = signal.Signals(signum).name
+
+
 class Cadence:
     """What happens between exchanges, each at its own interval: the records, the
     checkpoints, the solvers' timeouts, the heartbeat and the progress line."""
@@ -215,6 +239,7 @@ class Cadence:
         self.limits = AdaptiveTimeout(cfg.coupling.timeout)
         self.heartbeat = heartbeat
         self.progress = Progress(cfg.name, cfg.coupling.end_time, cfg.output.progress_interval)
+        self.stop: StopRequest | None = None
 
     def record(self, k: int, x: Exchange) -> None:
         eps_s = self.coupler.eps_s
@@ -225,12 +250,22 @@ class Cadence:
     def after(self, k: int, x: Exchange, lap: PartClock) -> None:
         self.record(k, x)
         every = self.cfg.output.checkpoint_interval
-        if every and (k % every == 0 or k == self.n):    # the end too: a longer run goes on from it
-            self.heartbeat.beat(self.cfg.coupling.timeout + 60, force=True)
-            ensure_room(self.ckpt.folder.parent.parent, self.ckpt.folder)
-            fluid_time = self.fluid.checkpoint(x.flow.drive)
-            self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows()},
-                           x.pending)
+        stop = self.stop is not None and self.stop.signal
+        if stop or (every and (k % every == 0 or k == self.n)):   # the end too: a longer run goes on from it
+            self.checkpoint(k, x)
+        if stop and k < self.n:
+            raise Stopped(f"stopped at exchange {k} of {self.n} on {stop}, its checkpoint written; "
+                          f"`sedflow run {self.ckpt.folder.parent.parent}` goes on from it")
+        self.pace(k, x, lap)
+
+    def checkpoint(self, k: int, x: Exchange) -> None:
+        self.heartbeat.beat(self.cfg.coupling.timeout + 60, force=True)
+        ensure_room(self.ckpt.folder.parent.parent, self.ckpt.folder)
+        fluid_time = self.fluid.checkpoint(x.flow.drive)
+        self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows()}, x.pending)
+
+    def pace(self, k: int, x: Exchange, lap: PartClock) -> None:
+        """The timeouts, the heartbeat and the progress line after exchange k."""
         if k % 10 == 0 or k == self.k0 + 1:     # two medians of 200: not each exchange
             self.dem.timeout = self.fluid.timeout = self.limits.current()
         self.heartbeat.beat(2 * self.dem.timeout + 10, force=k == self.k0 + 1)
@@ -299,6 +334,7 @@ def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: d
         x = order(dem, fluid, coupler, cfg.coupling.dem_steps_per_exchange, p, flow, forces)
         x.fields = fields
         cadence = Cadence(cfg, heartbeat, dem, fluid, coupler, ckpt, records, k0)
+        cadence.stop = StopRequest(out / STOP_FILE)    # both solvers run: a stop request is taken from here
         if not resume:
             cadence.record(0, x)
         cadence.progress.t_sim0 = p.time
@@ -342,6 +378,9 @@ def main(argv=None) -> int:
     quiet_storage_faults()
     try:
         couple(run_dir, transport, a.fresh, args)
+    except Stopped as e:
+        report("Stopped", str(e))
+        return EXIT_STOPPED
     except Exception as e:      # noqa: BLE001 - told in one line where it is understood
         # a full disk or an unwritable folder, whichever writer met it first (a solver
         # may die of it its own way): one line, not h5py's stack

@@ -26,7 +26,7 @@ from sedflow.coupling.failure import ENV as failure_env, die_with_parent, reserv
 from sedflow.coupling.fluid import remove_exchange_dir
 from sedflow.coupling.storage import StorageError, short_of_space
 
-__all__ = ["run_case", "check_ranks", "Heartbeat"]
+__all__ = ["run_case", "check_ranks", "Heartbeat", "RunStopped", "StopOnRequest", "EXIT_STOPPED"]
 
 
 class Heartbeat:
@@ -58,8 +58,92 @@ class Heartbeat:
         return late if late > 0 else None
 
 
-def _exit_on_sigterm(signum, frame):
-    raise SystemExit(128 + signum)
+EXIT_STOPPED = 75          # the loop's: stopped on request at an exchange, its checkpoint written
+STOP_GRACE = 300.0        # s a stop request may take (the exchange under way, then its checkpoint)
+STOP_FILE = "stop.request"  # in output/: a stop asked before the child's loop took signals
+
+
+class RunStopped(SolverError):
+    """The run stopped on request (a signal, the job's time limit) with a checkpoint:
+    `sedflow run` again goes on from it (Snakemake's retries do, on SLURM)."""
+    exit_status = EXIT_STOPPED
+
+
+def slurm_seconds(text: str) -> float | None:
+    """squeue's time ([D-]HH:MM:SS, MM:SS) in seconds; None for UNLIMITED, NOT_SET, ..."""
+    days, _, hms = text.strip().rpartition("-")
+    try:
+        parts = [int(x) for x in hms.split(":")]
+        return float(int(days or 0) * 86400 + sum(v * 60 ** i for i, v in enumerate(reversed(parts))))
+    except ValueError:
+        return None
+
+
+def job_time_left(env=os.environ) -> float | None:
+    """Seconds to the SLURM job's time limit, None outside a job or without a limit."""
+    job = env.get("SLURM_JOB_ID")
+    if not job:
+        return None
+    try:
+        out = subprocess.run(["squeue", "-h", "-j", job, "-o", "%L"], capture_output=True, text=True, timeout=30,
+                             env=dict(env))
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return slurm_seconds(out.stdout) if out.returncode == 0 and out.stdout.strip() else None
+
+
+class StopOnRequest:
+    """SIGUSR1 or SIGTERM to `sedflow run`, or the SLURM job's time limit near (the
+    margin SEDFLOW_STOP_MARGIN s before it, default 600 s or a quarter of the job's time
+    if that is less): the coupling child is asked (SIGUSR1) to stop at its next exchange
+    with a checkpoint, and exits EXIT_STOPPED. The time limit is read from SLURM, not
+    waited for as a signal: a job's signals reach every process of its step, Snakemake
+    and the shell around `sedflow run` too, which they end. A second SIGTERM, or a child
+    that has not stopped STOP_GRACE s after it was asked, ends the run at once."""
+
+    def __init__(self, file: Path | None = None, env=os.environ):
+        """file: the stop request the child looks for when its loop begins."""
+        self.file = file
+        left = job_time_left(env)
+        margin = float(env.get("SEDFLOW_STOP_MARGIN", min(600.0, 0.25 * left) if left else 600.0))
+        self.deadline = time.monotonic() + max(0.0, left - margin) if left is not None else None
+        self.child, self.asked, self.why = None, None, None
+
+    def handle(self, signum, frame) -> None:
+        if self.asked is not None and signum == signal.SIGTERM:
+            raise SystemExit(128 + signum)     # asked twice: now
+        self.ask(signal.Signals(signum).name)
+
+    def ask(self, why: str) -> None:
+        """Once: the file first (a child still starting, with the signal ignored, finds
+        it when its loop begins), then the signal."""
+        if self.asked is None and self.child is not None:
+            self.asked, self.why = time.monotonic(), why
+            try:
+                self.file.touch()
+            except OSError:
+                pass                # a full disk: the signal alone
+            try:
+                os.kill(self.child.pid, signal.SIGUSR1)
+            except ProcessLookupError:
+                pass
+        elif self.child is None:
+            self.why = why          # asked before the child is there: at its start
+
+    def poll(self) -> bool:
+        """Ask when the deadline is past; True once the child overran its grace."""
+        if self.deadline is not None and time.monotonic() >= self.deadline:
+            self.ask("the SLURM job's time limit")
+        return self.asked is not None and time.monotonic() - self.asked > STOP_GRACE
+
+
+def _child_setup() -> None:
+    """In the coupling child before it starts: dies with its parent; SIGUSR1 and SIGTERM
+    ignored until its loop takes them (the solvers it starts inherit them ignored, so a
+    stop request sent to the whole job does not end them before their checkpoint)."""
+    die_with_parent()
+    for sig in (signal.SIGUSR1, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def _lock(path: Path):
@@ -114,29 +198,40 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", **os.environ,
            failure_env: str(failure)}
     cmd, env = transport_class(transport or cfg.dem.transport).launch(cmd, env, cfg.dem.ranks)
-    # the child holds the lock too: it outlives a killed parent until it is stopped
-    # SIGTERM (Snakemake, SLURM, kill) ends the run through the cleanup below
-    previous = signal.signal(signal.SIGTERM, _exit_on_sigterm)
+    # the child holds the lock too: it outlives a killed parent until it is stopped.
+    # SIGTERM (Snakemake, SLURM, kill) or SIGUSR1 stops the run at its next exchange with
+    # a checkpoint; a second SIGTERM ends it through the cleanup below
+    stop = StopOnRequest(out / STOP_FILE)
+    (out / STOP_FILE).unlink(missing_ok=True)
+    previous = {sig: signal.signal(sig, stop.handle) for sig in (signal.SIGTERM, signal.SIGUSR1)}
     with lock:
         # the start-up allowance the child gives itself, written here: a child stopped
         # before its first beat is then ended as well, not waited for without end
         beat = out / "heartbeat"
         Heartbeat(beat).beat(Heartbeat.startup_allowance(cfg.coupling.timeout), force=True)
         child = subprocess.Popen(cmd, start_new_session=True, env=env, pass_fds=(lock.fileno(),),
-                                 preexec_fn=die_with_parent)
+                                 preexec_fn=_child_setup)
+        stop.child = child
+        if stop.why is not None:                # a signal before the child was there
+            stop.ask(stop.why)
         try:
-            rc = _supervise(child, beat, failure, cfg.name)
+            rc = _supervise(child, beat, failure, cfg.name, stop)
         finally:
             try:
                 os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
             except ProcessLookupError:
                 pass
             remove_exchange_dir(run_dir / "fluid" / "exchange")
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     Path(reserve(failure)).unlink(missing_ok=True)
+    (out / STOP_FILE).unlink(missing_ok=True)
     if rc == 0:
         return json.loads((out / "timing.json").read_text())
     f = _reported(failure) or {}
+    if rc == EXIT_STOPPED and f.get("type") == "Stopped":
+        failure.unlink()                        # not a failure: the run goes on when run again
+        raise RunStopped(f"{f['message']} (asked by {stop.why})")
     disk = f.get("type") != "StorageError" and short_of_space(run_dir)     # a solver that died of a full disk
     if disk:
         raise StorageError(disk)
@@ -158,13 +253,18 @@ def _reported(failure: Path) -> dict | None:
         return None
 
 
-def _supervise(child: subprocess.Popen, beat: Path, failure: Path, name: str) -> int:
+def _supervise(child: subprocess.Popen, beat: Path, failure: Path, name: str, stop: StopOnRequest) -> int:
     """Wait for the coupling child; a child that stops beating (stopped, or stuck where no
-    solver timeout reaches) is ended and reported."""
+    solver timeout reaches), or that was asked to stop and has not, is ended and reported."""
     while True:
         try:
             return child.wait(timeout=5)
         except subprocess.TimeoutExpired:
+            if stop.poll():
+                failure.write_text(json.dumps({"type": "SolverError", "message": (
+                    f"the coupling process of {name} did not stop within {STOP_GRACE:.0f} s of being asked "
+                    f"({stop.why}); it was ended: `sedflow run` goes on from its last checkpoint")}))
+                return -9
             late = Heartbeat.stale(beat)
             if late is not None:
                 run = beat.parent.parent

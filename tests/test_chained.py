@@ -1,0 +1,130 @@
+"""Runs longer than a job (issue 35): `sedflow run` stops on SIGUSR1 or SIGTERM, or ahead
+of its SLURM job's time limit, at the next exchange with a checkpoint and exit status 75;
+run again (Snakemake's retries do it, on SLURM) it goes on from there, and the chained
+run's records are those of the run made in one go."""
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from sedflow.coupling.layout import FLUID, PARTICLES
+from sedflow.coupling.supervisor import EXIT_STOPPED, StopOnRequest, slurm_seconds
+
+ROOT = Path(__file__).resolve().parent.parent
+OVER = dict(coupling={"end_time": 0.04}, output={"particle_interval": 1, "checkpoint_interval": 1000})
+
+
+def test_squeues_time_left_in_seconds():
+    assert slurm_seconds("1-02:03:04") == 86400 + 2 * 3600 + 3 * 60 + 4
+    assert slurm_seconds("02:03:04\n") == 7384 and slurm_seconds("3:05") == 185 and slurm_seconds("45") == 45
+    assert slurm_seconds("UNLIMITED") is None and slurm_seconds("NOT_SET") is None and slurm_seconds("") is None
+
+
+def fake_squeue(tmp_path, left: str) -> dict:
+    """An environment in a SLURM job whose squeue says `left` is left."""
+    bin_ = tmp_path / "bin"
+    bin_.mkdir(exist_ok=True)
+    (bin_ / "squeue").write_text(f"#!/bin/sh\necho {left}\n")
+    (bin_ / "squeue").chmod(0o755)
+    return {**os.environ, "SLURM_JOB_ID": "42", "PATH": f"{bin_}:{os.environ['PATH']}"}
+
+
+def test_the_stop_is_asked_a_margin_before_the_jobs_time_limit(tmp_path):
+    t0 = time.monotonic()
+    stop = StopOnRequest(None, fake_squeue(tmp_path, "1:00:00"))         # 1 h left: the default 600 s margin
+    assert 3000 - 1 < stop.deadline - t0 < 3000 + 5
+    stop = StopOnRequest(None, fake_squeue(tmp_path, "2:00"))            # a short job: a quarter of it
+    assert 90 - 1 < stop.deadline - t0 < 90 + 5
+    stop = StopOnRequest(None, {**fake_squeue(tmp_path, "2:00"), "SEDFLOW_STOP_MARGIN": "100"})
+    assert 20 - 1 < stop.deadline - t0 < 20 + 5
+    assert StopOnRequest(None, fake_squeue(tmp_path, "UNLIMITED")).deadline is None
+    assert StopOnRequest(None, {k: v for k, v in os.environ.items() if k != "SLURM_JOB_ID"}).deadline is None
+
+
+def sedflow_run(run, env=None, **kw):
+    return subprocess.Popen([sys.executable, "-m", "sedflow.cli", "run", str(run)], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def records(run) -> dict:
+    out = {}
+    for rec in (PARTICLES, FLUID):
+        with h5py.File(rec.path(run)) as f:
+            f.visititems(lambda n, o: out.__setitem__(f"{rec.file}:{n}", o[()]) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def assert_continues(chained, whole, stops):
+    """The chained run's records against the one made in one go: the same datasets and
+    rows; bitwise to each stop and for 10 exchanges on (LIGGGHTS rebuilds its neighbour
+    lists at a restart: round-off after, test_coupled.py measured it), 1e-12 m at the end."""
+    a, b = records(whole), records(chained)
+    assert a.keys() == b.keys() and all(a[k].shape == b[k].shape for k in a)
+    assert np.array_equal(a["particles.h5:exchange"], b["particles.h5:exchange"])
+    x = "particles.h5:" + PARTICLES.x
+    np.testing.assert_array_equal(b[x][:stops[0] + 11], a[x][:stops[0] + 11])
+    np.testing.assert_allclose(b[x], a[x], rtol=0, atol=1e-12)
+    differ = sorted(k for k in a if not np.array_equal(a[k], b[k], equal_nan=True))
+    print(f"stops at {stops}; datasets not bitwise equal: {len(differ)} of {len(a)} {differ}; largest x "
+          f"difference {np.abs(b[x] - a[x]).max():.3g} m")
+
+
+@pytest.mark.solvers
+@pytest.mark.parametrize("sig", ["SIGUSR1", "SIGTERM"])
+def test_a_signal_stops_the_run_with_a_checkpoint_and_the_next_run_goes_on(tmp_path, sig):
+    from test_coupled import prepare
+    from sedflow.coupling.supervisor import run_case
+    whole = prepare(tmp_path, "cloud", "whole", **OVER)
+    run_case(whole)
+    run = prepare(tmp_path, "cloud", "stopped", **OVER)
+    first = sedflow_run(run)
+    beat = run / "output" / "heartbeat"
+    for _ in range(1200):                  # until the loop beats per exchange, then a while on
+        if beat.exists() and beat.read_text().strip() not in ("", "1860", "240"):
+            break
+        time.sleep(0.05)
+    time.sleep(1.0)
+    first.send_signal(getattr(__import__("signal"), sig))
+    out, err = first.communicate(timeout=600)
+    assert first.returncode == EXIT_STOPPED, err[-3000:]
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in out + err, err[-3000:]
+    k = int(re.search(r"stopped at exchange (\d+) of 400 on SIGUSR1, its checkpoint written", lines[0]).group(1))
+    assert f"asked by {sig}" in lines[0] and f"sedflow run {run}" in lines[0] and 0 < k < 400
+    assert os.readlink(run / "output" / "checkpoint" / "latest") == f"k{k}"
+    assert not (run / "output" / "failure.json").exists()          # stopped, not failed
+    assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1   # none left
+    timing = run_case(run)
+    assert timing["resumed_at"] == k and timing["exchanges"] == 400 - k
+    assert_continues(run, whole, [k])
+
+
+@pytest.mark.solvers
+def test_a_run_chained_over_three_jobs_ends_as_the_run_made_in_one(tmp_path):
+    """Each `sedflow run` in a 'job' whose squeue says a third of the run's wall time is
+    left (plus its start-up): stopped ahead of each limit with exit 75, run again until it
+    ends, as Snakemake's retries do in a SLURM job."""
+    from test_coupled import prepare
+    from sedflow.coupling.supervisor import run_case
+    whole = prepare(tmp_path, "cloud", "whole", **OVER)
+    t = run_case(whole)
+    job = t["total_wall_seconds"] - t["loop_wall_seconds"] + t["loop_wall_seconds"] / 3
+    env = {**fake_squeue(tmp_path, f"0:{max(3, round(job)):02d}"), "SEDFLOW_STOP_MARGIN": "0"}
+    run = prepare(tmp_path, "cloud", "chained", **OVER)
+    stops = []
+    for _ in range(12):
+        p = sedflow_run(run, env)
+        out, err = p.communicate(timeout=600)
+        if p.returncode == 0:
+            break
+        assert p.returncode == EXIT_STOPPED and "asked by the SLURM job's time limit" in err, err[-3000:]
+        stops.append(int(re.search(r"stopped at exchange (\d+)", err).group(1)))
+    assert p.returncode == 0 and len(stops) >= 2 and stops == sorted(stops), (stops, err[-2000:])
+    print(f"{len(stops) + 1} jobs of {job:.1f} s")
+    assert_continues(run, whole, stops)
