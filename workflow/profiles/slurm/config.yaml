@@ -16,3 +16,12 @@ default-resources:
 # never share one) and half-made outputs are remade.
 nolock: true
 rerun-incomplete: true
+# A run longer than a job (runtime) is chained over jobs without a person: `sedflow run`
+# reads its job's time limit from squeue and stops SEDFLOW_STOP_MARGIN s before it
+# (default 600, at most a quarter of the job) at the next exchange with a checkpoint,
+# exit 75; the retries below submit the next job, which goes on from that checkpoint
+# (Paper-scale 2b, ~2300 core-hours, needs about 3-4 jobs of 24 h). A failed job is
+# retried as well, and fails again in its first minutes. No --signal in slurm_extra:
+# SLURM signals every process of the job's step, and the Snakemake and the shell around
+# `sedflow run` end on SIGUSR1 (with B: the batch shell does, which ends the job).
+retries: 10
