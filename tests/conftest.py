@@ -1,10 +1,19 @@
 """Test markers. `solvers`: the test runs LIGGGHTS and/or sedflowFoam (and OpenFOAM's
 utilities); where they are missing it is skipped with the reason, not failed. Install
-them with `bash scripts/setup.sh`."""
+them with `bash scripts/setup.sh`.
+
+Under CI (CI=true, as .ci/run sets and CI services do) a skipped test fails instead,
+whatever skipped it (solvers or SLURM not found, not root): a CI run whose set-up
+silently missed a step must not stay green."""
 import ctypes.util
+import os
 import shutil
 
 import pytest
+
+
+def under_ci(env=os.environ) -> bool:
+    return env.get("CI", "").strip().lower() in ("true", "1", "yes")
 
 
 
@@ -30,6 +39,16 @@ def pytest_collection_modifyitems(config, items):
         for item in items:
             if "solvers" in item.keywords:
                 item.add_marker(skip)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if report.skipped and under_ci():
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"skipped under CI (CI={os.environ['CI']}), which must run every test: {reason}"
 
 
 @pytest.fixture
