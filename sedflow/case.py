@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import jinja2
@@ -111,9 +112,11 @@ def render(cfg: CaseConfig, run_dir: Path) -> Path:
             (run_dir / "dem" / "reshape.in").write_text(dem.render({**ctx, "bed_file": "carved.data"}))
         ctx["bed_file"] = "bed.data"
     (run_dir / "dem" / "in.liggghts").write_text(dem.render(ctx))
-    # the same set-up from a checkpoint's LIGGGHTS restart file (grains, history)
+    # the same set-up from a checkpoint's LIGGGHTS restart file (grains, history), named
+    # relative to dem/ (LIGGGHTS' working folder) so that a run folder copied elsewhere resumes
+    restart = Checkpoint(run_dir.absolute() / "output" / "checkpoint").dem_file
     (run_dir / "dem" / "restart.in").write_text(
-        dem.render({**ctx, "restart_file": str(Checkpoint(run_dir.absolute() / "output" / "checkpoint").dem_file)}))
+        dem.render({**ctx, "restart_file": os.path.relpath(restart, (run_dir / "dem").absolute())}))
     (run_dir / "case.yaml").write_text(yaml.safe_dump(json.loads(cfg.model_dump_json()), sort_keys=False))
     (run_dir / "metadata.json").write_text(json.dumps({"case": cfg.name, **cfg.derived()}, indent=2))
     return run_dir
