@@ -1,27 +1,31 @@
 """The loader under malformed input (hypothesis): mutants of every entry of the tests'
 catalogue, with keys deleted, types changed, extreme numbers, NaN and +-inf, lists for
 scalars and scalars for lists, unknown keys and deep nesting. Each gives a valid
-CaseConfig or a one-line ConfigError within 2 s, never another exception; through
-`sedflow prepare`, nothing is written for a refused one.
+CaseConfig or a one-line ConfigError in bounded work (function calls, not seconds: a
+loaded machine does the same work slower), never another exception; through `sedflow
+prepare`, nothing is written for a refused one.
 
-SEDFLOW_FUZZ=N multiplies the number of examples (a longer campaign)."""
+The examples are derandomized (the same ones each run: a failure reproduces). SEDFLOW_FUZZ=N
+multiplies their number (a longer campaign), SEDFLOW_FUZZ_SEED=S draws others from seed S."""
 import copy
 import math
 import os
-import time
 from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
+from work import bounded_work
 from sedflow.config import SCHEMES, CaseConfig, ConfigError, load_case, load_catalogue, parse_case
 
 CAT_PATH = Path(__file__).parent / "data" / "catalogue.yaml"
 DOC = yaml.safe_load(CAT_PATH.read_text())
 RESOLVED = load_catalogue(CAT_PATH)
 SCALE = int(os.environ.get("SEDFLOW_FUZZ", "1"))
+SEED = int(os.environ["SEDFLOW_FUZZ_SEED"]) if "SEDFLOW_FUZZ_SEED" in os.environ else None
+WORK = 500_000        # function calls one load may make (measured over the derandomized examples: at most 12,800)
 
 EXTREMES = [0, -1, 1, 3, 0.5, 1e-300, 5e-324, 1e300, 1.7976931348623157e308, -1e300, math.nan,
             math.inf, -math.inf, 2 ** 63, -2 ** 63, 10 ** 30, True, False, None, "", "auto", "x",
@@ -91,15 +95,14 @@ def mutated(draw, tree):
 
 
 def refused_or_valid(load) -> CaseConfig | None:
-    """The property: a valid case, or a one-line ConfigError; within 2 s either way."""
-    t0 = time.monotonic()
+    """The property: a valid case, or a one-line ConfigError; in bounded work either way."""
     try:
-        cfg = load()
+        with bounded_work(WORK):
+            cfg = load()
     except ConfigError as e:
         msg = str(e)
         assert msg and "\n" not in msg and len(msg) < 1200, msg
         cfg = None
-    assert time.monotonic() - t0 < 2.0
     if cfg is not None:
         assert all(math.isfinite(v) for v in cfg.derived().values())
         # a run folder's case.yaml is the dump: read back, the same case
@@ -108,8 +111,9 @@ def refused_or_valid(load) -> CaseConfig | None:
 
 
 def fuzz(examples):
-    return settings(max_examples=examples * SCALE, deadline=None, database=None,
-                    suppress_health_check=list(HealthCheck))
+    chosen = settings(max_examples=examples * SCALE, deadline=None, database=None,
+                      derandomize=SEED is None, suppress_health_check=list(HealthCheck))
+    return chosen if SEED is None else lambda test: seed(SEED)(chosen(test))
 
 
 @fuzz(100)

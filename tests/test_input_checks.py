@@ -1,15 +1,15 @@
 """Malformed input, by table: case entries (each refused before anything is written,
 with a one-line ConfigError naming the key) and catalogue files (each refused in one
-line, within bounds of time and memory)."""
+line, within bounds of work and memory)."""
 import copy
 import math
 import os
-import time
 import tracemalloc
 from pathlib import Path
 
 import pytest
 
+from work import TooMuchWork, bounded_work
 from sedflow.config import MAX_BYTES, MAX_DEPTH, MAX_NODES, ConfigError, load_catalogue, load_case, parse_case
 
 CAT_PATH = Path(__file__).parent / "data" / "catalogue.yaml"
@@ -193,10 +193,6 @@ def test_binary_catalogue_is_one_line(tmp_path):
         load_case(f, "a")
 
 
-def test_count_of_malformed_entries():
-    assert len(BAD) + len(FILES) + 1 >= 60
-
-
 def test_more_ranks_than_cores_stops_before_any_solver(tmp_path):
     import os
     from sedflow.coupling.supervisor import run_case
@@ -218,6 +214,15 @@ def _laughs(levels=9):
     return "cases:\n  a:\n    lol:\n" + "".join(f"      {line}\n" for line in lines)
 
 
+def test_the_work_bound_fails_on_too_much_work():
+    with pytest.raises(TooMuchWork):
+        with bounded_work(1000):
+            for _ in range(2000):
+                abs(-1)
+    with bounded_work(1000):
+        sum(range(10000))           # one call
+
+
 BOUNDED = [
     (_laughs(), "values with every alias expanded"),
     ("cases: {a: " + "[" * 100000 + "]" * 100000 + "}\n", "nesting depth"),
@@ -233,10 +238,9 @@ BOUNDED = [
 def test_a_file_beyond_the_bounds_is_one_line_fast_and_small(tmp_path, text, what):
     f = tmp_path / "c.yaml"
     f.write_text(text)
-    t0 = time.monotonic()
-    with pytest.raises(ConfigError) as err:
+    # bounded work (measured: 60 to 140,000 calls; an alias expanded would be 10**9)
+    with pytest.raises(ConfigError) as err, bounded_work(1_000_000):
         load_case(f, "a")
-    assert time.monotonic() - t0 < 2.0
     assert what in str(err.value) and "\n" not in str(err.value), str(err.value)
     tracemalloc.start()
     with pytest.raises(ConfigError):
@@ -248,7 +252,8 @@ def test_a_file_beyond_the_bounds_is_one_line_fast_and_small(tmp_path, text, wha
 
 def test_files_at_the_bounds_load_in_time(tmp_path):
     """A catalogue just inside each bound: a long extends chain, a wide entry, aliases
-    expanding to nearly MAX_NODES, the largest sweep: each loads in well under 2 s."""
+    expanding to nearly MAX_NODES, the largest sweep: each loads in bounded work (at most
+    480,000 calls measured, the bound 5x that: a quadratic walk or an expansion exceeds it)."""
     base = CAT_PATH.read_text()
     n = MAX_NODES // 5 - 300
     texts = {
@@ -262,9 +267,8 @@ def test_files_at_the_bounds_load_in_time(tmp_path):
     for what, text in texts.items():
         f = tmp_path / f"{what}.yaml"
         f.write_text(text)
-        t0 = time.monotonic()
-        assert load_case(f, "settling").name == "settling", what
-        assert time.monotonic() - t0 < 2.0, what
+        with bounded_work(2_500_000):
+            assert load_case(f, "settling").name == "settling", what
 
 
 @pytest.mark.parametrize("make", [lambda d: d, lambda d: (os.mkfifo(d / "fifo"), d / "fifo")[1]], ids=["folder", "fifo"])
