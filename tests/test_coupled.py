@@ -61,10 +61,17 @@ def test_fluid_receives_minus_the_particle_force(two_transports):
 
 
 def test_timing_reports_both_solvers(two_transports):
+    """Each solver's own compute time lies inside the loop's wall time of its part (they
+    are measured apart: around LIGGGHTS' run commands or by LIGGGHTS itself, and by
+    sedflowFoam's own clock), and the parts add up to the loop (PartClock's laps cover
+    it). (The overhead ratio, loop over solvers, is at least 1 by construction: not a test.)"""
     for _, timing in two_transports.values():
-        assert timing["exchanges"] == 200
-        assert timing["dem_compute_seconds"] > 0 and timing["fluid_compute_seconds"] > 0
-        assert timing["overhead_ratio"] >= 1.0
+        n = timing["exchanges"]
+        assert n == 200                              # settling: 0.02 s of exchanges of 1e-4 s
+        parts = timing["parts_seconds_per_exchange"]
+        assert 0 < timing["dem_compute_seconds"] <= parts["dem"] * n * (1 + 1e-9), (timing, parts)
+        assert 0 < timing["fluid_compute_seconds"] <= parts["fluid"] * n * (1 + 1e-9), (timing, parts)
+        assert sum(parts.values()) * n == pytest.approx(timing["loop_wall_seconds"], rel=0.05)
 
 
 def test_progress_line_and_cli(tmp_path):
@@ -116,7 +123,7 @@ def test_fluid_hang_times_out(tmp_path):
 
 def test_a_stopped_coupling_child_is_ended_by_its_supervisor(tmp_path):
     """SIGSTOP of the coupling child itself (no solver timeout can fire inside it): its
-    heartbeat stops, the supervisor ends the run within 2 x timeout + 10 s + its 5 s poll."""
+    heartbeat stops, the supervisor ends the run once 2 x timeout + 10 s have passed."""
     run = prepare(tmp_path, "settling", coupling={"end_time": 5.0, "timeout": 2.0})
     stopped = []
 
@@ -140,7 +147,10 @@ def test_a_stopped_coupling_child_is_ended_by_its_supervisor(tmp_path):
     finally:
         th.join()
     waited = time.monotonic() - stopped[0]
-    assert 2 * 2.0 + 10 - 1 < waited < 2 * 2.0 + 10 + 7, waited
+    # not before its allowance (2 x timeout + 10 s; 1 s for the heartbeat's own granularity);
+    # when after it depends on the machine's load: the rule itself is test_coupling_rules'
+    # test_a_heartbeat_is_stale_only_past_its_allowance, here only that it ends, not hangs
+    assert 2 * 2.0 + 10 - 1 < waited < 300, waited
     assert "log.sedflowFoam" in str(err.value)
     assert subprocess.run(["pgrep", "-f", str(run)], capture_output=True).returncode == 1
 

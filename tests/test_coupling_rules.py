@@ -70,3 +70,21 @@ def test_an_incomplete_checkpoint_is_refused(tmp_path):
         ck.load()
 
 
+
+
+def test_a_heartbeat_is_stale_only_past_its_allowance(tmp_path):
+    """The supervisor's rule, by the beat file's age (no waiting): quiet within the
+    allowance it holds, overdue by the seconds past it."""
+    import time
+    from sedflow.coupling.supervisor import Heartbeat
+    beat = tmp_path / "heartbeat"
+    assert Heartbeat.stale(beat) is None                        # not beaten yet
+    Heartbeat(beat).beat(14, force=True)
+    assert beat.read_text() == "14\n" and Heartbeat.stale(beat) is None
+    now = time.time()
+    os.utime(beat, (now - 13, now - 13))
+    assert Heartbeat.stale(beat) is None
+    os.utime(beat, (now - 20, now - 20))
+    assert 6 - 1 < Heartbeat.stale(beat) < 6 + 1
+    beat.write_text("not a number")
+    assert Heartbeat.stale(beat) is None
