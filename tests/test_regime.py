@@ -98,8 +98,12 @@ def test_the_longest_run_of_a_case_is_the_one_placed(tmp_path):
 
 def test_committed_case1_runs_are_placed_from_their_current_metrics(tmp_path):
     """The committed Case 1 runs (docs/validation/case1x, 10 DEM steps per exchange, 3 s):
-    each point carries its own metrics.json's flux, none is 'no motion'."""
+    each point carries its own metrics.json's flux, q* = qp/qviscD x Ga (case1a's Ga
+    8.57759 by hand, test_case1a_by_hand), none is 'no motion'. The twin that must differ:
+    the same metrics with case1a's flux set to 0 and case1b's x 10 move those two points,
+    and only them (a map that kept copied values would not move)."""
     pts = write_regime_map("config/cases.yaml", ["docs/validation"], tmp_path)
+    assert pts["case1a"]["Ga"] == pytest.approx(GA, rel=1e-5)
     for c in "abcdefg":
         mets = json.loads(open(f"docs/validation/case1{c}/metrics.json").read())
         p = pts[f"case1{c}"]
@@ -107,3 +111,15 @@ def test_committed_case1_runs_are_placed_from_their_current_metrics(tmp_path):
         assert p["evidence"]["q_star"] == pytest.approx(mets["qp_over_qviscD"]["value"] * p["Ga"], rel=1e-12)
         assert p["Re"] == pytest.approx(mets["re_bulk"]["value"], rel=1e-12)
     assert (tmp_path / "fig2_regime_map.png").exists() and json.loads((tmp_path / "regime.json").read_text()) == pts
+    twin = tmp_path / "twin"
+    for c in "abcdefg":
+        mets = json.loads(open(f"docs/validation/case1{c}/metrics.json").read())
+        mets["qp_over_qviscD"]["value"] *= {"a": 0.0, "b": 10.0}.get(c, 1.0)
+        (twin / f"case1{c}").mkdir(parents=True)
+        (twin / f"case1{c}" / "metrics.json").write_text(json.dumps(mets))
+    moved = regime_map(load_catalogue("config/cases.yaml"), [twin])
+    assert moved["case1a"]["regime"] == "no motion" and moved["case1a"]["evidence"]["q_star"] == 0.0
+    assert moved["case1b"]["evidence"]["q_star"] == pytest.approx(10 * pts["case1b"]["evidence"]["q_star"], rel=1e-12)
+    for c in "cdefg":
+        assert (moved[f"case1{c}"]["regime"], moved[f"case1{c}"]["evidence"]) == \
+            (pts[f"case1{c}"]["regime"], pts[f"case1{c}"]["evidence"])

@@ -30,10 +30,11 @@ def test_reynolds_stresses_of_a_known_signal():
 
 
 def open_channel(u_tau=0.04, hb=0.005, top=0.04, ks=5e-4, n=200):
-    """A rough-wall log profile over a bed at hb, and the linear stress of an open channel:
-    tau/rho = u_tau^2 (1 - (y - hb)/h), split into viscous and turbulent parts."""
+    """A rough-wall log profile over a bed at hb, written out by hand (kappa 0.41, B 8.5,
+    not through s.log_law, which the tests check), and the linear stress of an open
+    channel: tau/rho = u_tau^2 (1 - (y - hb)/h), split into viscous and turbulent parts."""
     y = np.linspace(hb + (top - hb) / (2 * n), top - (top - hb) / (2 * n), n)
-    ux = s.log_law(y - hb, u_tau, NU, ks)
+    ux = u_tau * (np.log((y - hb) / ks) / 0.41 + 8.5)
     tau = u_tau ** 2 * (1 - (y - hb) / (top - hb))
     uv = NU * np.gradient(ux, y) - tau
     return y, ux, uv
@@ -46,6 +47,26 @@ def test_u_tau_from_the_extrapolated_stress_and_the_log_law():
     assert s.log_law_deviation(y, ux, 0.005, 0.04, 0.04, NU, ks=5e-4) < 1e-12
     # 10 % too fast in the log region reads as 10 %
     assert s.log_law_deviation(y, 1.1 * ux, 0.005, 0.04, 0.04, NU, ks=5e-4) == pytest.approx(0.1, rel=1e-9)
+
+
+def test_rough_law_by_hand():
+    """y = 10 ks above the bed: u+ = ln(10)/0.41 + 8.5 = 14.116 (Nikuradse's fully rough
+    constant 8.5); a law with another constant (the smooth one's 5.2) is 3.3 u_tau off."""
+    u_tau, ks = 0.05, 5e-4
+    assert s.log_law(np.array([10 * ks]), u_tau, NU, ks)[0] / u_tau == pytest.approx(14.116, abs=1e-3)
+    assert s.log_law(np.array([ks]), u_tau, NU, ks)[0] == pytest.approx(8.5 * u_tau, rel=1e-12)
+
+
+def test_a_profile_off_the_law_by_a_known_amount_reads_as_that():
+    """The broken-on-purpose twin: the hand profile with the smooth constant (5.2 for 8.5),
+    u+ lower by 3.3 everywhere; in the log band (y - hb from 3.5 to 10.5 mm, ks 0.5 mm)
+    |U - law| / law = 3.3 / (ln((y - hb)/ks)/0.41 + 8.5), largest at the band's bottom."""
+    y, ux, _ = open_channel()
+    off = ux - 3.3 * 0.04
+    sel = (y > 0.005 + 0.1 * 0.035) & (y < 0.005 + 0.3 * 0.035)
+    expected = 3.3 / (math.log((y[sel][0] - 0.005) / 5e-4) / 0.41 + 8.5)
+    assert s.log_law_deviation(y, off, 0.005, 0.04, 0.04, NU, ks=5e-4) == pytest.approx(expected, rel=1e-9)
+    assert expected > 0.2
 
 
 def test_smooth_law_by_hand():
@@ -88,7 +109,7 @@ def synthetic_run(tmp_path, u_tau=0.04, hb=0.005, top=0.04, n=400, t_end=1.0):
     (run / "case.yaml").write_text(yaml.safe_dump(cfg))
     edges = np.linspace(0, top, n + 1)
     y = 0.5 * (edges[1:] + edges[:-1])
-    ux = np.where(y > hb, s.log_law(np.clip(y - hb, 1e-9, None), u_tau, NU, 5e-4), 0.0)
+    ux = np.where(y > hb, u_tau * (np.log(np.clip(y - hb, 1e-9, None) / 5e-4) / 0.41 + 8.5), 0.0)  # by hand
     tau = u_tau ** 2 * np.clip(1 - (y - hb) / (top - hb), 0, 1)
     uv = np.where(y > hb, NU * np.gradient(ux, y) - tau, 0.0)
     t = np.linspace(0, t_end, 11)
