@@ -104,9 +104,11 @@ def test_mobile_layer_of_records_and_its_blocks():
     assert out["hm_ku2014"] == pytest.approx(2.75) and out["hm_ku2014_err"] == 0.0
     assert out["up_x"][0] == 0.0 and out["eps_s_moving"][0] == 0.0
     np.testing.assert_allclose(out["eps_s_moving"][7:], math.pi / 6)      # layers 7..9 > 0.005
-    # the present definition, from the same records: moving grains down to layer 7's bottom
-    assert out["hm"] == pytest.approx(ml.mobile_layer_thickness(np.arange(10) + 0.5,
-                                                                out["eps_s_moving"], 9.75))
+    # the present definition, by hand: grains faster than 0.005 m/s (layers 7..9) are moving,
+    # eps_s_moving pi/6 at y 7.5 and 0 at y 6.5; going down from hb 9.75 it falls below 0.01
+    # at y_m = 6.5 + 0.01 / (pi/6) = 6.5191: hm = 9.75 - 6.5191 = 3.2309
+    assert out["hm"] == pytest.approx(9.75 - (6.5 + 0.01 / (math.pi / 6)), rel=1e-9)
+    assert out["hm"] == pytest.approx(3.2309, abs=1e-4)
 
 
 def test_fit_exponent():
