@@ -238,13 +238,23 @@ def test_q_criterion_figure_renders_vortices_and_the_bed(tmp_path):
                          np.zeros(len(C3))])
     p = types.SimpleNamespace(ids=np.arange(2), x=np.zeros((2, 3)), v=np.zeros((2, 3)), omega=np.zeros((2, 3)),
                               radius=np.full(2, 0.01), type=np.ones(2, int), time=0.0)
-    VtkWriter(tmp_path / "vtk", 1, grid).write(1, p, FluidState(0.0, U, U * 0, U * 0, U * 0), np.where(C3[:, 1] < 0.25, 0.6, 0.0))
+    eps_s = np.where(C3[:, 1] < 0.25, 0.6, 0.0)
+    VtkWriter(tmp_path / "vtk", 1, grid).write(1, p, FluidState(0.0, U, U * 0, U * 0, U * 0), eps_s)
     png = q_criterion_figure(tmp_path / "vtk" / "fluid_0000001.vtu", tmp_path / "q.png")
     img = mpimg.imread(png)[:, :, :3]
     colours = np.unique((img.reshape(-1, 3) * 255).astype(int), axis=0)
     assert len(colours) > 50
     tan = np.all(np.abs(img - np.array([210, 180, 140]) / 255) < 0.12, axis=2)
     assert tan.mean() > 0.005                     # the bed surface is drawn
+    # the vortex cores: surfaces in coolwarm's blues and reds, which neither the bed (tan)
+    # nor the frame (black on white) has
+    vivid = (img.max(axis=2) - img.min(axis=2) > 0.3) & ~tan
+    assert vivid.mean() > 0.01, vivid.mean()
+    # the twin without a vortex: a simple shear of the same speeds over the same bed has
+    # Q = (|Omega|^2 - |S|^2)/2 = 0 everywhere, and no figure is drawn
+    shear = np.column_stack([np.cos(k * C3[:, 1]), np.zeros(len(C3)), np.zeros(len(C3))])
+    VtkWriter(tmp_path / "shear", 1, grid).write(1, p, FluidState(0.0, shear, U * 0, U * 0, U * 0), eps_s)
+    assert q_criterion_figure(tmp_path / "shear" / "fluid_0000001.vtu", tmp_path / "shear.png") is None
 
 
 def test_dune_figures_table3_and_report(seeded, tmp_path):
