@@ -1,7 +1,8 @@
 """The coupled run's rules that need no solver (moved out of test_coupled.py's module-wide
 `solvers` marker, so that they run, and can fail, where LIGGGHTS and OpenFOAM are missing):
 the adaptive timeout, orphaned exchange folders, the fluid's start folder, a checkpoint
-that does not match its manifest."""
+that does not match its manifest, the heartbeat, OpenFOAM's last words, rank 0's MPI
+variables (the last two moved from test_dem_transports.py)."""
 import json
 import os
 import subprocess
@@ -88,3 +89,28 @@ def test_a_heartbeat_is_stale_only_past_its_allowance(tmp_path):
     assert 6 - 1 < Heartbeat.stale(beat) < 6 + 1
     beat.write_text("not a number")
     assert Heartbeat.stale(beat) is None
+
+
+def test_last_words_of_an_openfoam_log(tmp_path):
+    from sedflow.coupling.exchange import last_words
+    log = tmp_path / "log"
+    log.write_text("Time = 0.001\n\nCourant Number mean: 0.01 max: 0.2\nsmoothSolver ...\nTime = 0.0012\n\n"
+                   "Courant Number mean: 0.5 max: 41.5\n#0  Foam::error::printStack\n"
+                   "#1  Foam::sigFpe::sigHandler(int) at ??:?\n")
+    assert last_words(log).startswith("floating-point exception at Time = 0.0012, last Courant number 41.5")
+    log.write_text("Time = 0.5\n--> FOAM FATAL ERROR: \n\n    Unknown coupling command 'x'\n")
+    assert last_words(log) == "fatal error at Time = 0.5: Unknown coupling command 'x'"
+    assert last_words(tmp_path / "none") == ""
+    # a log cut short inside a line (a full disk): the whole lines are read, no IndexError
+    log.write_text("Time = 0.002\n\nCourant Number mean: 0.01 max: 0.2\nTime = 0.0021\n\nCourant Number mean: 0.0")
+    assert last_words(log) == "last step begun at Time = 0.0021"
+
+
+def test_rank_0_drops_mpiruns_variables_but_the_users():
+    # rank 0 of a library run on N ranks starts the fluid solver, which must not take
+    # itself for a rank of the coupling job; what the user set (listed by run_case) stays
+    from sedflow.mpi import OWN_MPI_VARS, leave_mpi_job
+    env = {"OMPI_MCA_btl": "self,vader", "OMPI_COMM_WORLD_SIZE": "2", "PMIX_RANK": "0",
+           "PATH": "/usr/bin", OWN_MPI_VARS: "OMPI_MCA_btl"}
+    leave_mpi_job(env)
+    assert env == {"OMPI_MCA_btl": "self,vader", "PATH": "/usr/bin", OWN_MPI_VARS: "OMPI_MCA_btl"}

@@ -211,25 +211,3 @@ def test_files_state_after_extra_run(tmp_path):
         t.advance(13)
         assert t.state().step == s0.step + 20
         assert not list(wd.glob("dem_*.bin"))  # snapshots are deleted once read
-
-
-def test_last_words_of_an_openfoam_log(tmp_path):
-    from sedflow.coupling.exchange import last_words
-    log = tmp_path / "log"
-    log.write_text("Time = 0.001\n\nCourant Number mean: 0.01 max: 0.2\nsmoothSolver ...\nTime = 0.0012\n\n"
-                   "Courant Number mean: 0.5 max: 41.5\n#0  Foam::error::printStack\n"
-                   "#1  Foam::sigFpe::sigHandler(int) at ??:?\n")
-    assert last_words(log).startswith("floating-point exception at Time = 0.0012, last Courant number 41.5")
-    log.write_text("Time = 0.5\n--> FOAM FATAL ERROR: \n\n    Unknown coupling command 'x'\n")
-    assert last_words(log) == "fatal error at Time = 0.5: Unknown coupling command 'x'"
-    assert last_words(tmp_path / "none") == ""
-
-
-def test_rank_0_drops_mpiruns_variables_but_the_users():
-    # rank 0 of a library run on N ranks starts the fluid solver, which must not take
-    # itself for a rank of the coupling job; what the user set (listed by run_case) stays
-    from sedflow.mpi import OWN_MPI_VARS, leave_mpi_job
-    env = {"OMPI_MCA_btl": "self,vader", "OMPI_COMM_WORLD_SIZE": "2", "PMIX_RANK": "0",
-           "PATH": "/usr/bin", OWN_MPI_VARS: "OMPI_MCA_btl"}
-    leave_mpi_job(env)
-    assert env == {"OMPI_MCA_btl": "self,vader", "PATH": "/usr/bin", OWN_MPI_VARS: "OMPI_MCA_btl"}
