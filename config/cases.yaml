@@ -240,11 +240,14 @@ cases:
   # DEM step tc/50 shrinks 3.2x; 19 DEM steps per exchange keep the CFD step), the
   # paper's span (8 mm = 16 dp, its 6 cells of 1.33 mm), the bed's surface carved (a
   # 1 dp sinusoid one box long cut into the settled bed and settled again)
-  flat2a_kn200: {extends: flat2a_graded, contact: {stiffness: 200.0}, coupling: {dem_steps_per_exchange: 19}}
+  # (these two cost 2-3x the others: 1.0 s, statistics over 0.5-1 s)
+  flat2a_kn200: {extends: flat2a_graded, contact: {stiffness: 200.0},
+                 coupling: {dem_steps_per_exchange: 19, end_time: 1.0}}
   flat2a_span16:
     extends: flat2a_graded
     domain: {size: [0.039, 0.0384, 0.008], cells: [22, 72, 6]}
     particles: {count: 10000, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.008]}}
+    coupling: {end_time: 1.0}
   flat2a_carved:
     extends: flat2a_graded
     particles: {placement: {bed_shape: {kind: sinusoid, height: 0.0005, wavelength: 0.039}}}
