@@ -28,13 +28,13 @@ from sedflow.analysis.dune_metrics import (crest_positions, exner, growth, lee_f
 from sedflow.analysis.dune_plots import q_criterion_figure, side_view_figure, space_time_figure
 from sedflow.analysis.dunes import analyse_dunes, bed_profile, profile_measures
 from sedflow.analysis.metrics import is_reduced, metric
-from sedflow.analysis.numbers import (bulk_velocity, channel_scale, galileo, gravity, q_star, shields,
+from sedflow.analysis.numbers import (bulk_velocity, channel_scale, galileo, gravity, shields,
                                       shields_poiseuille, ug_of)
 from sedflow.analysis.profiles import sediment_flux
 from sedflow.analysis.references import CASE2_DURATION, REATTACHMENT, TABLE1_BOX, TABLE3, TABLE3_SOURCE
 from sedflow.analysis.regime import estimated_bed_height
 from sedflow.analysis.settling import schiller_naumann_terminal_velocity
-from sedflow.analysis.transport import BED_LAWS, REGIME_LAW, bed_law_q_star
+from sedflow.analysis.transport import transport_metric
 from sedflow.analysis.windows import flux_trend, steady_mask
 from sedflow.coupling.layout import FLUID, PARTICLES
 
@@ -160,27 +160,6 @@ def dune_metrics(a: dict, s: dict, kind: str, reduced: bool, shape: dict | None 
     if "phi" in s:
         m["transport_rate_q_star"] = transport_metric(s, kind, reduced)
     return m, ex
-
-
-# the paper's tolerance on each law (issue 32: the laminar 2a within +-30 %, the turbulent
-# ones within +-50 %)
-LAW_TOLERANCE = {"laminar": 0.3, "wong_parker": 0.5, "nielsen": 0.5}
-
-
-def transport_metric(s: dict, kind: str, reduced: bool) -> dict:
-    """The window's q* against the law the paper holds the regime to (transport.REGIME_LAW)
-    at the run's own Phi_Pois / Phi. A window whose flux still drifts (s["flux_steady"]
-    false) is reported, not compared."""
-    law = REGIME_LAW[kind]
-    q_ref = bed_law_q_star(law, s.get("phi_pois", math.nan), s["phi"], s["Ga"])
-    steady = bool(s.get("flux_steady", True))
-    return metric(q_star(s["qp"], s["ug"], s["dp"]), q_ref, LAW_TOLERANCE[law] if q_ref > 0 else 1e-3, "-",
-                  absolute=not q_ref > 0, report_only=reduced or not steady, phi=s["phi"],
-                  phi_pois=s.get("phi_pois"), Ga=s["Ga"], law=law, flux_drift=s.get("flux_drift"), steady=steady,
-                  **({} if steady else {"comparison": "not compared: the flux drifts "
-                                                      f"{s['flux_drift']:+.0%} over the window"}),
-                  reference_source=f"{BED_LAWS[law][0]} at the measured "
-                                   + ("Phi_Pois" if law == "laminar" else "Phi"))
 
 
 def reattachment_metric(flow: dict, height: float, reduced: bool) -> dict:

@@ -26,12 +26,12 @@ import numpy as np
 import yaml
 
 from sedflow.analysis.metrics import metric
-from sedflow.analysis.numbers import gravity, q_star, shields, ug_of
+from sedflow.analysis.numbers import galileo, gravity, q_star, shields, ug_of
 from sedflow.analysis.profiles import bed_height, crossing_height, sediment_flux
 from sedflow.analysis.references import CASE3_DURATION, LOG_LAW
 from sedflow.analysis.settling import schiller_naumann_terminal_velocity
-from sedflow.analysis.transport import nielsen, split_by_velocity
-from sedflow.analysis.windows import steady_mask
+from sedflow.analysis.transport import split_by_velocity, transport_metric
+from sedflow.analysis.windows import flux_trend, steady_mask
 from sedflow.coupling.layout import FLUID, PAIRS, PARTICLES, SPINUP_FLUID
 
 __all__ = ["flow_over_bed", "friction_coefficient", "les_check_metrics", "log_law", "log_law_deviation",
@@ -164,9 +164,12 @@ def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
     with h5py.File(PARTICLES.path(run_dir)) as f:
         t = f[PARTICLES.time][:]
         sel = steady_mask(t, t_start)
-        x, vx = f[PARTICLES.x][sel], f[PARTICLES.v][sel][:, :, 0]
+        vx_all = f[PARTICLES.v][:, :, 0]
+        x, vx = f[PARTICLES.x][sel], vx_all[sel]
     ug = ug_of(cfg)
-    rate = q_star(float(sediment_flux(vx, dp, lx, lz).mean()), ug, dp)
+    qp = sediment_flux(vx_all, dp, lx, lz)                  # qp(t), Eq. 9 (frozen grains add 0)
+    trend = flux_trend(t, qp, t_start)
+    rate = q_star(float(qp[sel].mean()), ug, dp)
     phi = shields(flow.get("u_tau_drag", flow["u_tau"]) ** 2, ug)
     u_term = schiller_naumann_terminal_velocity(dp, p["density"], fl["rho"], fl["nu"], gravity(cfg))
     split = {"velocity": suspended_fraction(vx, split_by_velocity(vx, u_term))}
@@ -189,18 +192,18 @@ def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
          "log_law_deviation_abs": metric(flow["log_law_deviation"], 0.0, 0.15, "-", absolute=True, **only),
          "cf_over_nikuradse": metric(flow["cf"] / flow["cf_nikuradse"], 1.0, 0.0, "-", at_least=True, **only,
                                      reference_source="Cf above Nikuradse's rough-channel value (ks = dp)"),
-         "transport_rate_q_star": metric(rate, float(nielsen(phi)), 0.5, "-", phi=phi,
-                                         reference_source="Nielsen (1992) 12 Phi^0.5 (Phi - 0.05) at the measured Phi",
-                                         **only),
+         "transport_rate_q_star": transport_metric(
+             {"qp": float(qp[sel].mean()), "ug": ug, "dp": dp, "phi": phi, "Ga": galileo(cfg),
+              "flux_drift": trend["drift"], "flux_steady": trend["steady"]}, "suspended", reduced),
          "suspended_fraction": metric(split["velocity"], 0.1, 0.0, "-", at_least=True, **only,
                                       reference_source="the suspended regime: >= 10 % of the flux with ux > 3 u_term",
                                       by_eps_0_1=split["eps_0.1"], by_eps_0_3=split["eps_0.3"],
                                       u_term=u_term, u_tau_over_u_term=flow["u_tau"] / u_term)}
-    profiles = {"y": L["y"], "U": L["U"], "R": L["R"], "eps_s": L["eps_s"], "tau": flow["tau"],
+    profiles = {"y": L["y"], "U": L["U"], "R": L["R"], "eps_s": L["eps_s"], "tau": flow["tau"], "time": t, "qp": qp,
                 "flux_y": flux_y[0], "flux_y_suspended": flux_y[1],
                 "scalars": {"hb": flow["hb"], "u_tau": flow["u_tau"], "phi": phi, "q_star": rate,
                             "u_term": u_term, "re_tau": flow["re_tau"], "dp": dp,
-                            "y_eps_0_1": levels[0], "y_eps_0_3": levels[1]}}
+                            "y_eps_0_1": levels[0], "y_eps_0_3": levels[1], "flux_drift": trend["drift"]}}
     return m, profiles
 
 

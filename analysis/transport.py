@@ -1,6 +1,6 @@
 """Transport rates and the bedload/suspended split (Sun & Xiao 2016 §4.4, Figs. 11-16).
 
-The empirical formulas for the dimensionless rate q* = qp / (ug dp) against the Shields
+The paper's law for each bed regime (`transport_metric`); the empirical formulas for the dimensionless rate q* = qp / (ug dp) against the Shields
 number Phi that the paper compares with (their constants: references.TRANSPORT_FORMULAS;
 q* and Phi themselves: numbers.py); the split of the grains into bedload and suspended
 load by the paper's two criteria; the Bagnold criterion for suspension (u_tau above the
@@ -8,13 +8,16 @@ fall velocity).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from sedflow.analysis.metrics import metric
 from sedflow.analysis.profiles import crossing_height
 from sedflow.analysis.references import TRANSPORT_FORMULAS, qp_regression
 
-__all__ = ["BED_LAWS", "FORMULAS", "REGIME_LAW", "bagnold_suspends", "bed_law_q_star", "laminar_bedload", "meyer_peter_mueller",
-           "nielsen", "split_by_solid_fraction", "split_by_velocity", "wong_parker"]
+__all__ = ["BED_LAWS", "FORMULAS", "LAW_TOLERANCE", "REGIME_LAW", "bagnold_suspends", "bed_law_q_star",
+           "laminar_bedload", "meyer_peter_mueller", "nielsen", "split_by_solid_fraction", "split_by_velocity", "transport_metric", "wong_parker"]
 
 
 def _excess(phi, critical):
@@ -86,3 +89,24 @@ def split_by_solid_fraction(y: np.ndarray, y_profile: np.ndarray, eps_profile: n
 def bagnold_suspends(u_tau: float, fall_velocity: float) -> bool:
     """Bagnold's criterion: grains go into suspension when u_tau exceeds the fall velocity."""
     return u_tau > fall_velocity
+
+
+# the paper's tolerance on each law (issue 32: the laminar 2a within +-30 %, the turbulent
+# ones within +-50 %)
+LAW_TOLERANCE = {"laminar": 0.3, "wong_parker": 0.5, "nielsen": 0.5}
+
+
+def transport_metric(s: dict, kind: str, reduced: bool) -> dict:
+    """The window's q* against the law the paper holds the regime to (transport.REGIME_LAW)
+    at the run's own Phi_Pois / Phi. A window whose flux still drifts (s["flux_steady"]
+    false) is reported, not compared."""
+    law = REGIME_LAW[kind]
+    q_ref = bed_law_q_star(law, s.get("phi_pois", math.nan), s["phi"], s["Ga"])
+    steady = bool(s.get("flux_steady", True))
+    return metric(s["qp"] / (s["ug"] * s["dp"]), q_ref, LAW_TOLERANCE[law] if q_ref > 0 else 1e-3, "-",
+                  absolute=not q_ref > 0, report_only=reduced or not steady, phi=s["phi"],
+                  phi_pois=s.get("phi_pois"), Ga=s["Ga"], law=law, flux_drift=s.get("flux_drift"), steady=steady,
+                  **({} if steady else {"comparison": "not compared: the flux drifts "
+                                                      f"{s['flux_drift']:+.0%} over the window"}),
+                  reference_source=f"{BED_LAWS[law][0]} at the measured "
+                                   + ("Phi_Pois" if law == "laminar" else "Phi"))
