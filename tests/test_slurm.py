@@ -3,6 +3,7 @@ rule an sbatch job with the cores its solvers use. Runs where a SLURM controller
 (CI starts one: scripts/slurm_single_node.sh); elsewhere it is skipped, saying why."""
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -42,3 +43,61 @@ def test_smoke_through_the_slurm_profile(tmp_path):
     job = logs["rule_couple"].stem
     info = subprocess.run(["scontrol", "show", "job", job], capture_output=True, text=True).stdout
     assert "JobState=COMPLETED" in info and "NumTasks=1" in info, info
+
+
+@pytest.mark.skipif(not slurm_up(), reason="no SLURM controller here (CI starts one: scripts/slurm_single_node.sh)")
+def test_a_run_longer_than_its_job_is_chained_over_jobs_by_the_profile(tmp_path):
+    """The cloud for 0.45 s (4500 exchanges, ~60-90 s of exchange loop here) through the
+    SLURM profile with 1-minute jobs: each `sedflow run` stops ahead of its job's limit with
+    a checkpoint (exit 75), the profile's retries submit the next job, which goes on from
+    it; the records are those of the same run made in one go, outside SLURM: bitwise to 10
+    exchanges past the first stop, then to round-off grown by the collisions (a restart
+    rebuilds LIGGGHTS' neighbour lists, and puts a grain that left the periodic box back
+    at once: measured 1.4e-7 m over 2000 exchanges, grains 0.5 mm)."""
+    import h5py
+    import numpy as np
+    import yaml
+    from sedflow.case import render
+    from sedflow.config import load_case
+    from sedflow.coupling.layout import PARTICLES
+    from sedflow.coupling.supervisor import run_case
+    from sedflow.foam import run_utility
+    over = {"coupling.end_time": 0.45, "output.checkpoint_interval": 1000}
+    for item in ("Snakefile", "workflow", "config"):
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    wf = tmp_path / "workflow" / "config.yaml"
+    settings = yaml.safe_load(wf.read_text())
+    settings["overrides"]["paper"] = {"cloud": over}        # the profile's scale
+    wf.write_text(yaml.safe_dump(settings))
+    snakemake = Path(sys.executable).with_name("snakemake")
+    env = {**os.environ, "SBATCH_PARTITION": "compute"}
+    res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/slurm", "runs/cloud/output/timing.json",
+                          "--set-resources", "couple:runtime=1", "--slurm-status-command", "squeue",
+                          "--slurm-keep-successful-logs"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=2400, env=env)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    jobs = sorted((tmp_path / ".snakemake" / "slurm_logs" / "rule_couple").glob("*/*.log"))
+    stopped = [j for j in jobs if "RunStopped: stopped at exchange" in j.read_text(errors="replace")]
+    print(f"{len(jobs)} couple jobs, {len(stopped)} stopped ahead of their limit")
+    assert len(jobs) >= 2 and len(stopped) == len(jobs) - 1, [j.read_text()[-500:] for j in jobs]
+    first = min(int(re.search(r"stopped at exchange (\d+)", j.read_text(errors="replace")).group(1)) for j in stopped)
+    whole = tmp_path / "whole"
+    render(load_case(ROOT / "config" / "cases.yaml", "cloud",
+                     {"coupling": {"end_time": 0.45}, "output": {"checkpoint_interval": 1000}}), whole)
+    run_utility(["blockMesh"], whole / "fluid", "log.blockMesh")
+    run_case(whole)
+    box = np.array(load_case(whole / "case.yaml").domain.size)
+    with h5py.File(PARTICLES.path(whole)) as a, h5py.File(PARTICLES.path(tmp_path / "runs" / "cloud")) as b:
+        assert np.array_equal(a[PARTICLES.exchange][:], b[PARTICLES.exchange][:])
+        same = sorted(k for k in a if isinstance(a[k], h5py.Dataset) and np.array_equal(a[k][()], b[k][()]))
+        # a grain that left the periodic box is put back at the next neighbour-list build,
+        # which a restart makes at once: x may differ by the box, and by round-off after
+        d = b[PARTICLES.x][:] - a[PARTICLES.x][:]
+        wrapped = d - box * np.round(d / box)
+        print(f"chained over {len(jobs)} jobs against one go: bitwise equal {same}; largest x difference "
+              f"{np.abs(d).max():.3g} m, {np.abs(wrapped).max():.3g} m but for whole boxes")
+        early = a[PARTICLES.exchange][:] <= first + 10
+        assert early.sum() > 1 and not wrapped[early].any()
+        np.testing.assert_array_equal(b[PARTICLES.v][:][early], a[PARTICLES.v][:][early])
+        np.testing.assert_allclose(wrapped, 0, rtol=0, atol=1e-6)
