@@ -15,7 +15,9 @@ the fields of the exchange before, and step 2 follows it, so both solvers comput
 The momentum the fluid receives for each interval is exactly minus what the grains
 receive (recorded in output/particles.h5, momentum/*). Every `output.checkpoint_interval`
 exchanges and at its end the run checkpoints, and a run that finds a checkpoint resumes
-from it. This module is the child process that sedflow.coupling.supervisor starts.
+from the newest intact one; asked to stop (SIGUSR1, SIGTERM) it checkpoints at the next
+exchange and exits EXIT_STOPPED. This module is the child process that
+sedflow.coupling.supervisor starts.
 """
 from __future__ import annotations
 
@@ -44,7 +46,8 @@ from sedflow.coupling.storage import ensure_room, explain, quiet_storage_faults,
 from sedflow.coupling.supervisor import STOP_FILE, Heartbeat
 from sedflow.foam import run_utility
 
-__all__ = ["couple", "EXIT_STOPPED", "EXCHANGES", "StopRequest", "Stopped", "Exchange", "PipelinedExchange", "AdaptiveTimeout", "PartClock", "Progress"]
+__all__ = ["couple", "EXCHANGES", "EXIT_STOPPED", "Exchange", "PipelinedExchange", "AdaptiveTimeout", "PartClock",
+           "Progress", "StopRequest", "Stopped"]
 
 
 class Progress:
