@@ -72,7 +72,7 @@ cases:
     coupling: {end_time: 0.03}
     output: {particle_interval: 100, progress_interval: 10, vtk_interval: 0, checkpoint_interval: 0}
   bench_dunes:
-    extends: case2a_laptop
+    extends: _case2a_laptop
     coupling: {end_time: 0.02}
     output: {particle_interval: 100, progress_interval: 10, vtk_interval: 0, checkpoint_interval: 0}
 
@@ -152,6 +152,9 @@ cases:
   # drag in the bed relaxes the flow by 4.5 of the slip per 100-step CFD step and blows
   # up (the input check); at 20 steps (0.9) the bed does not stay at rest (`sedflow
   # bed-check case2a`: bed-mean vy oscillates by 4.7 mm/s); at 10, 7e-8 m/s.
+  # Each grain sees the fluid velocity at its centre (trilinear between cell centres), not
+  # its cell's value: on cells 1.5 dp tall at the bed the cell value starves the bed (q*
+  # 1/45 of the laminar law; at the centre 0.78x; docs/validation/reduction/).
   case2a:
     extends: _case2
     regime: small dune
@@ -161,7 +164,7 @@ cases:
       count: 79000
       placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.008]}
     dem: {ranks: 16}
-    coupling: {end_time: 35.0, dem_steps_per_exchange: 10}
+    coupling: {end_time: 35.0, dem_steps_per_exchange: 10, averaging: {sample: trilinear}}
   # 2b vortex dune: LES (kEqn), open channel (free-slip top), Re 6500, Ga 28.4, the flow
   # spun up for 20 flow-through times (20 Lx/ub = 9.2 s) over the frozen bed first.
   # Follows Table 1 where the authors' transport-vortex-dune input differs (their mesh is
@@ -193,15 +196,29 @@ cases:
   #   chain on a real bed, and the bed forms (or their absence) measured;
   # - grains inserted in the lowest 12 mm (2a) / 10 mm (2b) instead of the channel, so
   #   the settling is a shorter fall (the bed they settle into is the same).
-  case2a_laptop:
+  # the Case 2a laptop bed as it was until the reduction table (issue 32): 156 mm box,
+  # 90 x 50 x 2 cells, the grains seeing their cell's fluid velocity; bench_dunes keeps it
+  # so that its figures compare across sessions
+  _case2a_laptop:
     extends: case2a
     domain: {size: [0.156, 0.0384, 0.003], cells: [90, 50, 2]}
     fluid: {ranks: 1}
     particles: {count: 15000, placement: {kind: bed, region: [0, 0.156, 0, 0.012, 0, 0.003]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 0.35, dem_steps_per_exchange: 6}
+    coupling: {end_time: 0.35, dem_steps_per_exchange: 6, averaging: {sample: cell}}
     output: {particle_interval: 800, vtk_interval: 8000, checkpoint_interval: 8000}
+  # The laptop 2a flat bed (REDUCED): the reduction table's run that carries the laminar
+  # law's flux (flat2a_ny50_trilinear: 0.78x at Phi_Pois 0.185 over 0.6-1.2 s), the same
+  # settings. Beside the reductions above: a box of 39 mm = 78 dp (3,750 grains; the
+  # paper's 156 mm) for a flat bed's flux, not a dune's wavelength (the formation and
+  # seeded entries keep a whole wavelength, 78 mm); 1.2 s, statistics over 0.6-1.2 s.
+  case2a_laptop:
+    extends: _case2a_laptop
+    domain: {size: [0.039, 0.0384, 0.003], cells: [22, 50, 2]}
+    particles: {count: 3750, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.003]}}
+    coupling: {end_time: 1.2, averaging: {sample: trilinear}}
+    output: {particle_interval: 200, vtk_interval: 0, checkpoint_interval: 10000}
   case2b_laptop:
     extends: case2b
     domain: {size: [0.156, 0.0167, 0.006], cells: [60, 40, 4]}
@@ -214,17 +231,14 @@ cases:
 
   # ---- Case 2a flat-bed reductions (issue 32; `snakemake reduction`,
   # docs/validation/reduction/): REDUCED, never held against the paper's 2a run. Each
-  # changes one thing against flat2a_ny50 (case2a_laptop's set-up: 90 x 50 x 2 cells,
-  # 1.54 dp tall at the bed, kn 20 N/m, span 6 dp, bed 7 dp deep, the fluid's cell value
-  # at each grain), on a quarter of its box (39 mm = 78 dp long, 3,750 grains: a flat
-  # periodic bed's flux does not depend on the length; flat2a_graded_long checks that).
-  # 1.2 s each; statistics over 0.6-1.2 s once the flux has stopped drifting.
+  # changes one thing against flat2a_ny50 (_case2a_laptop's set-up: 50 cells in y, 1.54 dp
+  # tall at the bed, kn 20 N/m, span 6 dp, bed 7 dp deep, the fluid's cell value at each
+  # grain), on a quarter of its box (39 mm = 78 dp long, 3,750 grains; a flat periodic
+  # bed's flux should not depend on the length, not measured here). 1.2 s each;
+  # statistics over 0.6-1.2 s once the flux has stopped drifting.
   _flat2a:
     extends: case2a_laptop
-    domain: {size: [0.039, 0.0384, 0.003], cells: [22, 50, 2]}
-    particles: {count: 3750, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.003]}}
-    coupling: {end_time: 1.2}
-    output: {particle_interval: 200, vtk_interval: 0, checkpoint_interval: 10000}
+    coupling: {averaging: {sample: cell}}
   flat2a_ny50: {extends: _flat2a}
   flat2a_ny100: {extends: _flat2a, domain: {cells: [22, 100, 2]}}
   # 0.4 dp up to 6.4 mm (the bed top is at ~3.5 mm), then graded 0.57 -> 3.4 dp to mid
