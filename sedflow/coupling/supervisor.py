@@ -1,7 +1,9 @@
 """The supervisor of a coupled run: `run_case` checks the case, locks the run folder,
 starts the exchange loop (sedflow.coupling.loop) as a child process the way its DEM
 transport launches it, watches its heartbeat, and when anything ends it stops what is
-left and says which solver failed, with its log.
+left and says which solver failed, with its log (or that the disk is full). Asked to
+stop (SIGUSR1, SIGTERM, or its SLURM job's time limit near: StopOnRequest) it has the
+child checkpoint at its next exchange and raises RunStopped (exit status 75).
 
 The loop runs in a child because libliggghts ends its host process on any LIGGGHTS
 error: the parent is the one that survives to report it. The solvers live in the
