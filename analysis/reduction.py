@@ -46,7 +46,7 @@ def _flat(d: dict, prefix: str = "") -> dict:
 
 
 # settings that name or place a run rather than change its physics
-_IGNORED = ("name", "regime", "output.", "fluid.ranks", "dem.ranks", "coupling.timeout")
+_IGNORED = ("name", "regime", "output.", "fluid.ranks", "dem.ranks", "coupling.timeout", "domain.bed_cells_check")
 
 
 def changes(case: dict, baseline: dict) -> list[str]:

@@ -73,6 +73,7 @@ cases:
     output: {particle_interval: 100, progress_interval: 10, vtk_interval: 0, checkpoint_interval: 0}
   bench_dunes:
     extends: _case2a_laptop
+    domain: {bed_cells_check: false}    # the bed of the sessions before the check, for comparison
     coupling: {end_time: 0.02}
     output: {particle_interval: 100, progress_interval: 10, vtk_interval: 0, checkpoint_interval: 0}
 
@@ -152,9 +153,6 @@ cases:
   # drag in the bed relaxes the flow by 4.5 of the slip per 100-step CFD step and blows
   # up (the input check); at 20 steps (0.9) the bed does not stay at rest (`sedflow
   # bed-check case2a`: bed-mean vy oscillates by 4.7 mm/s); at 10, 7e-8 m/s.
-  # Each grain sees the fluid velocity at its centre (trilinear between cell centres), not
-  # its cell's value: on cells 1.5 dp tall at the bed the cell value starves the bed (q*
-  # 1/45 of the laminar law; at the centre 0.78x; docs/validation/reduction/).
   case2a:
     extends: _case2
     regime: small dune
@@ -164,7 +162,7 @@ cases:
       count: 79000
       placement: {kind: bed, region: [0, 0.156, 0, 0.036, 0, 0.008]}
     dem: {ranks: 16}
-    coupling: {end_time: 35.0, dem_steps_per_exchange: 10, averaging: {sample: trilinear}}
+    coupling: {end_time: 35.0, dem_steps_per_exchange: 10}
   # 2b vortex dune: LES (kEqn), open channel (free-slip top), Re 6500, Ga 28.4, the flow
   # spun up for 20 flow-through times (20 Lx/ub = 9.2 s) over the frozen bed first.
   # Follows Table 1 where the authors' transport-vortex-dune input differs (their mesh is
@@ -197,8 +195,9 @@ cases:
   # - grains inserted in the lowest 12 mm (2a) / 10 mm (2b) instead of the channel, so
   #   the settling is a shorter fall (the bed they settle into is the same).
   # the Case 2a laptop bed as it was until the reduction table (issue 32): 156 mm box,
-  # 90 x 50 x 2 cells, the grains seeing their cell's fluid velocity; bench_dunes keeps it
-  # so that its figures compare across sessions
+  # 90 x 50 x 2 cells (1.54 dp at the bed, refused by the input check since), the grains
+  # seeing their cell's fluid velocity; bench_dunes keeps it so that its figures compare
+  # across sessions
   _case2a_laptop:
     extends: case2a
     domain: {size: [0.156, 0.0384, 0.003], cells: [90, 50, 2]}
@@ -206,18 +205,23 @@ cases:
     particles: {count: 15000, placement: {kind: bed, region: [0, 0.156, 0, 0.012, 0, 0.003]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 0.35, dem_steps_per_exchange: 6, averaging: {sample: cell}}
+    coupling: {end_time: 0.35, dem_steps_per_exchange: 6}
     output: {particle_interval: 800, vtk_interval: 8000, checkpoint_interval: 8000}
-  # The laptop 2a flat bed (REDUCED): the reduction table's run that carries the laminar
-  # law's flux (flat2a_ny50_trilinear: 0.78x at Phi_Pois 0.185 over 0.6-1.2 s), the same
-  # settings. Beside the reductions above: a box of 39 mm = 78 dp (3,750 grains; the
-  # paper's 156 mm) for a flat bed's flux, not a dune's wavelength (the formation and
-  # seeded entries keep a whole wavelength, 78 mm); 1.2 s, statistics over 0.6-1.2 s.
+  # The laptop 2a flat bed (REDUCED): the reduction table's run with the paper's mesh
+  # criterion (cells below a grain at the bed: 0.4 dp up to 6.4 mm, graded above; the
+  # grains see their cell's velocity, as SediFoam's) carries 1.14x the laminar law at
+  # Phi_Pois 0.186 over 0.6-1.2 s (flat2a_graded, the same settings). Beside the
+  # reductions above: a box of 39 mm = 78 dp (3,750 grains; the paper's 156 mm) for a flat
+  # bed's flux, not a dune's wavelength (the formation and seeded entries keep a whole
+  # wavelength, 78 mm); 1.2 s, statistics over 0.6-1.2 s.
   case2a_laptop:
     extends: _case2a_laptop
-    domain: {size: [0.039, 0.0384, 0.003], cells: [22, 50, 2]}
+    domain:
+      size: [0.039, 0.0384, 0.003]
+      cells: [22, 72, 2]
+      grading_y: &bed_graded72 [[0.1666667, 0.4444444, 1.0], [0.4166667, 0.2777778, 6.0], [0.4166666, 0.2777778, 0.1666667]]
     particles: {count: 3750, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.003]}}
-    coupling: {end_time: 1.2, averaging: {sample: trilinear}}
+    coupling: {end_time: 1.2}
     output: {particle_interval: 200, vtk_interval: 0, checkpoint_interval: 10000}
   case2b_laptop:
     extends: case2b
@@ -226,7 +230,8 @@ cases:
     particles: {count: 30000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.010, 0, 0.006]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}
-    coupling: {end_time: 0.3, dem_steps_per_exchange: 50}
+    # the grains see the fluid at their centre: the cell value is refused on its 0.84 dp cells
+    coupling: {end_time: 0.3, dem_steps_per_exchange: 50, averaging: {sample: trilinear}}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
   # ---- Case 2a flat-bed reductions (issue 32; `snakemake reduction`,
@@ -238,16 +243,14 @@ cases:
   # statistics over 0.6-1.2 s once the flux has stopped drifting.
   _flat2a:
     extends: case2a_laptop
-    coupling: {averaging: {sample: cell}}
-  flat2a_ny50: {extends: _flat2a}
+    domain: {cells: [22, 50, 2], grading_y: [[1.0, 1.0, 1.0]]}
+  flat2a_ny50: {extends: _flat2a, domain: {bed_cells_check: false}}   # the refused mesh, measured
   flat2a_ny100: {extends: _flat2a, domain: {cells: [22, 100, 2]}}
   # 0.4 dp up to 6.4 mm (the bed top is at ~3.5 mm), then graded 0.57 -> 3.4 dp to mid
-  # channel and back down to the top wall: 72 cells
+  # channel and back down to the top wall: 72 cells (case2a_laptop's mesh)
   flat2a_graded:
     extends: _flat2a
-    domain: &graded72
-      cells: [22, 72, 2]
-      grading_y: [[0.1666667, 0.4444444, 1.0], [0.4166667, 0.2777778, 6.0], [0.4166666, 0.2777778, 0.1666667]]
+    domain: {cells: [22, 72, 2], grading_y: *bed_graded72}
   # can cells 1.5 dp tall hold if each grain sees the fluid velocity at its centre?
   flat2a_ny50_trilinear: {extends: _flat2a, coupling: {averaging: {sample: trilinear}}}
   # the rest change one thing against flat2a_graded: the paper's contact stiffness (the
@@ -304,7 +307,7 @@ cases:
   # Continue one to a longer time: raise coupling.end_time and run again (it resumes).
   case2a_seeded_laptop:
     extends: case2a_laptop
-    domain: {size: [0.078, 0.0384, 0.003], cells: [45, 50, 2]}
+    domain: {size: [0.078, 0.0384, 0.003], cells: [45, 72, 2]}
     particles:
       count: 8400
       placement:
@@ -358,7 +361,7 @@ cases:
     domain: {cells: [156, 44, 12],
              grading_y: [[0.15, 0.0454545, 1.0], [0.36, 0.5454545, 1.0], [0.49, 0.4090910, 2.96]]}
     fluid: {spinup: 0.2, write_interval: 0.1}
-    coupling: {dem_steps_per_exchange: 58, end_time: 0.001}
+    coupling: {dem_steps_per_exchange: 58, end_time: 0.001, averaging: {sample: cell}}   # as it was run (0.5 dp cells)
     output: {particle_interval: 20, vtk_interval: 20, checkpoint_interval: 0}
 
   # ---- Case 3, suspended load (paper Table 1, section 4.4, Figs. 11-18) ----
@@ -380,7 +383,8 @@ cases:
       placement: {kind: bed, region: [0, 0.12, 0, 0.04, 0, 0.06]}
     contact: {stiffness: 200.0, restitution: 0.01, friction: 0.6}
     dem: {timestep: auto, transport: files, ranks: 60}
-    coupling: {scheme: sedifoam_confined, dem_steps_per_exchange: 100, drag: syamlal_obrien, end_time: 10.0}
+    coupling: {scheme: sedifoam_confined, dem_steps_per_exchange: 100, drag: syamlal_obrien, end_time: 10.0,
+               averaging: {sample: trilinear}}   # the grains see the fluid at their centre: the cell value is refused on 1.23 dp cells
     output: {particle_interval: 500, progress_interval: 60, vtk_interval: 5000, checkpoint_interval: 5000}
   # Fig. 16: the transport rate over a velocity sweep, ub 0.3, 0.5, 0.8, 1.0, 1.2 m/s
   # (mean_velocity = 0.875 ub): cases case3_Ubar0.2625 ... case3_Ubar1.05.
@@ -408,6 +412,7 @@ cases:
   case3_laptop_graded:
     extends: case3_laptop
     domain: {cells: [40, 50, 6], grading_y: [[0.2, 0.4, 1.0], [0.8, 0.6, 6.0]]}
+    coupling: {averaging: {sample: cell}}     # as it was run: the mesh alone changed
 
   # The clear-water LES check (issue 10): the spin-up stage alone, LES in an open channel
   # over a frozen bed of two simple cubic layers of grains (roughness ks = dp), at a

@@ -82,3 +82,24 @@ def test_laminar_bedload_by_hand():
     assert bed_law_q_star("laminar", 0.2, 99.0, 2.38) == pytest.approx(0.027788, rel=1e-4)
     # Wong-Parker at Phi 0.12 uses Phi, not Phi_Pois: 3.97 x 0.0705^1.5 = 0.07431
     assert bed_law_q_star("wong_parker", 99.0, 0.12, 1.0) == pytest.approx(0.074313, rel=1e-4)
+
+
+def test_the_input_check_holds_the_bed_cells_to_the_measured_limit():
+    """Case 2a's laptop bed (the flat bed 7 dp deep): 38.4 mm / 6 / 32 = 0.2 mm = 0.4 dp at
+    the surface on its graded mesh; 38.4 / 50 = 0.768 mm = 1.54 dp on 50 uniform cells,
+    refused with the cell value (limit 0.8 dp), allowed at the grain's centre (1.6 dp) or
+    for a study of the limit itself."""
+    from sedflow.config import ConfigError, load_case
+    from sedflow.config.checks import interface_cell_height
+    cat = "config/cases.yaml"
+    assert interface_cell_height(load_case(cat, "case2a_laptop")) == pytest.approx(0.2e-3, rel=1e-6)
+    uniform = {"domain": {"cells": [22, 50, 2], "grading_y": [[1.0, 1.0, 1.0]]}}
+    with pytest.raises(ConfigError, match=r"domain\.cells: .* 1\.5 dp tall; with coupling\.averaging\.sample cell"):
+        load_case(cat, "case2a_laptop", uniform)
+    ok = load_case(cat, "case2a_laptop", {**uniform, "coupling": {"averaging": {"sample": "trilinear"}}})
+    assert interface_cell_height(ok) == pytest.approx(0.768e-3, rel=1e-9)
+    load_case(cat, "case2a_laptop", {"domain": {**uniform["domain"], "bed_cells_check": False}})
+    # at the centre, 32 uniform cells (1.2 mm = 2.4 dp) are past what was measured
+    with pytest.raises(ConfigError, match=r"at most 1\.6 dp"):
+        load_case(cat, "case2a_laptop", {"domain": {"cells": [22, 32, 2], "grading_y": [[1.0, 1.0, 1.0]]},
+                                         "coupling": {"averaging": {"sample": "trilinear"}}})

@@ -12,6 +12,18 @@ import numpy as np
 
 BED_PACKING = 0.6             # a settled bed's solid fraction, where the drag is strongest
 RANDOM_PACKING_MAX = 0.35     # random insertion (insert/pack) reaches about this
+# The tallest fluid cells at a bed's surface that still carry its flux, in dp, by how a
+# grain samples the fluid (coupling.averaging.sample), from the tallest measured to hold
+# on Case 2a's flat bed (docs/validation/reduction/table.md): the cell value 0.78x the
+# laminar law on 0.77 dp cells and 1/45 of it on 1.54 dp; the value at the grain's
+# centre (trilinear) 0.78x on 1.54 dp. The adjoint sample (smoothed trilinear) is
+# unmeasured and held to the cell value's limit.
+INTERFACE_CELL_MAX_DP = {"cell": 0.8, "adjoint": 0.8, "trilinear": 1.6}
+INTERFACE_CELL_MEASURED = {
+    "cell": "Case 2a's flat bed: 0.78x the laminar law on 0.77 dp cells, 1/45 of it on 1.54 dp",
+    "adjoint": "unmeasured; held to the cell value's limit (Case 2a's flat bed, 1/45 of its flux on 1.54 dp)",
+    "trilinear": "Case 2a's flat bed: 0.78x the laminar law on 1.54 dp cells; taller is unmeasured",
+}
 
 
 def check_case(cfg) -> None:
@@ -251,11 +263,29 @@ def _check_bed_shape(cfg) -> None:
 
 
 def _check_bed_fits(cfg) -> None:
-    """The settled bed stays below the channel's top (2 dp of fluid at the least)."""
+    """The settled bed stays below the channel's top (2 dp of fluid at the least), and
+    the fluid cells at its surface are short enough for the bed to carry its flux."""
     d, depth, Ly = cfg.particles.diameter, _bed_depth(cfg), cfg.domain.size[1]
     if depth > Ly - 2 * d:
         raise ValueError(f"particles.count: the flat bed (about {depth / d:.3g} dp) does not "
                          f"fit under the channel's top ({Ly / d:.3g} dp); lower the count")
+    tallest, sample = interface_cell_height(cfg), cfg.coupling.averaging.sample
+    limit = INTERFACE_CELL_MAX_DP[sample]
+    if tallest > limit * d and cfg.domain.bed_cells_check:
+        better = ("; or let the grains see the fluid at their centre (coupling.averaging.sample: "
+                  f"trilinear, which holds to {INTERFACE_CELL_MAX_DP['trilinear']:g} dp)" if sample != "trilinear" else "")
+        raise ValueError(
+            f"domain.cells: the fluid cells at the bed's surface (about {depth / d:.3g} dp up) are "
+            f"{tallest / d:.2g} dp tall; with coupling.averaging.sample {sample} a bed carries its flux on "
+            f"cells of at most {limit:g} dp ({INTERFACE_CELL_MEASURED[sample]}); use more cells in y or grade "
+            f"them towards the bed (domain.grading_y) to at most {limit * d:.3g} m there{better}")
+
+
+def interface_cell_height(cfg) -> float:
+    """The tallest fluid cell within 1 dp of the settled flat bed's surface, m."""
+    d, depth, e = cfg.particles.diameter, _bed_depth(cfg), cfg.domain.y_edges()
+    near = (e[1:] > depth - d) & (e[:-1] < depth + d)
+    return float(np.diff(e)[near].max())
 
 
 def explicit_drag_rate(cfg) -> float:

@@ -53,6 +53,9 @@ class Domain(_Strict):
     # blockMesh multi-grading in y: (fraction of Ly, fraction of Ny, expansion ratio) per part
     grading_y: list[tuple[float, float, float]] = [(1.0, 1.0, 1.0)]
     periodic: tuple[bool, bool, bool] = (True, False, True)
+    bed_cells_check: bool = Field(True, description="false: allow fluid cells at a bed's surface taller "
+                                  "than the input check's measured limit (a study of that limit itself: "
+                                  "the bed will carry a fraction of its flux)")
 
     @model_validator(mode="after")
     def _check(self):

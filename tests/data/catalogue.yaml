@@ -53,6 +53,7 @@ cases:
         kind: bed
         region: [0, 0.012, 0, 0.02, 0, 0.002]
         bed_shape: {kind: dune, height: 0.002, wavelength: 0.012, lee_angle: 30.0}
+    coupling: {averaging: {sample: trilinear}}    # its 1 dp cells at the bed (the input check)
 
   # flow through a fixed bed (a frozen simple cubic lattice)
   packed_bed:
