@@ -40,7 +40,7 @@ def load(folder: Path) -> dict[str, dict]:
 
 
 def _x(v: float) -> str:
-    return f"{v:.2f}×"
+    return f"{v:.2f}×" if abs(v) >= 0.1 else f"{v:.2g}×"
 
 
 def _short(case: str) -> str:
@@ -205,6 +205,22 @@ def _dune_rows(results: dict[str, dict], label: str) -> list[dict]:
                              lambda d: f" ± {d['uncertainty']:.2g}" if d.get("uncertainty") is not None else ""),
              "verdict": f"{red_note}: " + ("; ".join(kept) or "no seeded form kept its shape"),
              "reduced": reduced, "source": src, "figures": ["fig7_space_time", "table3"]}]
+    flat_q = [(c, m) for c, m in runs if _start(m) == "flat" and "transport_rate_q_star" in m]
+    if flat_q:
+        laws = [f"{_short(c)}: " + m["transport_rate_q_star"].get("reference_source", "?").split(" at the measured")[0]
+                for c, m in flat_q]
+        ratios = [m["transport_rate_q_star"]["value"] / m["transport_rate_q_star"]["reference"] for _, m in flat_q]
+        rows.append({"regime": "Case 2: dunes", "result": "transport rate q* of the flat beds",
+                     "paper": "at the measured Φ, " + "; ".join(laws),
+                     "sedflow": "; ".join(
+                         f"{_short(c)} (from flat) {m['transport_rate_q_star']['value']:.2g} against "
+                         f"{m['transport_rate_q_star']['reference']:.2g} ({_x(r)})"
+                         for (c, m), r in zip(flat_q, ratios)),
+                     "verdict": f"{red_note}: " + "; ".join(
+                         f"{_short(c)} {'within' if m['transport_rate_q_star']['pass'] else 'outside'} ±50 %"
+                         for c, m in flat_q),
+                     "reduced": _reduced_text([m for _, m in flat_q]), "source": _source(label, [c for c, _ in flat_q]),
+                     "figures": ["fig10_transport"]})
     return rows
 
 
