@@ -217,7 +217,8 @@ def _dune_rows(results: dict[str, dict], label: str) -> list[dict]:
                          f"{m['transport_rate_q_star']['reference']:.2g} ({_x(r)})"
                          for (c, m), r in zip(flat_q, ratios)),
                      "verdict": f"{red_note}: " + "; ".join(
-                         f"{_short(c)} {'within' if m['transport_rate_q_star']['pass'] else 'outside'} ±50 %"
+                         f"{_short(c)} {'within' if m['transport_rate_q_star']['pass'] else 'outside'} "
+                         f"±{m['transport_rate_q_star']['tolerance'] * 100:g} %"
                          for c, m in flat_q),
                      "reduced": _reduced_text([m for _, m in flat_q]), "source": _source(label, [c for c, _ in flat_q]),
                      "figures": ["fig10_transport"]})
@@ -242,8 +243,9 @@ def _case3_rows(results: dict[str, dict], label: str) -> list[dict]:
         parts.append(s)
     ok = all(m["transport_rate_q_star"]["pass"] and m.get("suspended_fraction", {"pass": True})["pass"]
              for _, m in runs)
+    tol = max(m["transport_rate_q_star"]["tolerance"] for _, m in runs)
     verdict = ("reported (reduced run): " if is_red else "") + ("within" if ok else "below") + \
-        " Nielsen's formula (±50 %) and the suspended regime's ≥ 10 %"
+        f" Nielsen's formula (±{tol * 100:g} %) and the suspended regime's ≥ 10 %"
     return [{"regime": "Case 3: suspended load", "result": "transport rate q* and suspended share",
              "paper": "Nielsen (1992) 12 Φ^0.5 (Φ − 0.05); ≥ 10 % of the flux suspended",
              "sedflow": "; ".join(parts), "verdict": verdict, "reduced": _reduced_text([m for _, m in runs]),
