@@ -104,7 +104,8 @@ ROWS = [
      "as above", "test_storage_faults.py::test_the_disk_full_line_names_the_path_and_the_space"),
     ("a folder that cannot be written",
      lambda t: _storage_line(t, PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(t / "RUN" / "output" / "fluid.h5"))),
-     "as above", "test_storage_faults.py::test_the_disk_full_line_names_the_path_and_the_space"),
+     "as above", "test_storage_faults.py::test_the_disk_full_line_names_the_path_and_the_space, "
+     "test_storage_faults.py::test_an_unwritable_record_ends_the_run_in_one_line_and_the_next_run_goes_on"),
     ("`sedflow prepare` over another case's output", _prepare_over_another,
      "the folder as it was (nothing rendered)", "test_storage_faults.py::test_prepare_over_another_cases_output_is_refused_unless_forced"),
     ("... with --force", lambda t: _prepare_over_another(t, "--force", stream="stdout"),

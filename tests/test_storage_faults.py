@@ -158,3 +158,52 @@ def test_a_full_disk_ends_the_run_in_one_line_and_the_next_run_goes_on(tmp_path)
             np.testing.assert_array_equal(b[PARTICLES.x][:k0 + 1], a[PARTICLES.x][:k0 + 1])
             np.testing.assert_allclose(b[PARTICLES.x][-1], a[PARTICLES.x][-1], rtol=0, atol=1e-12)
         print(f"full disk: {written.size} records written, resumed at {timing['resumed_at']}: {line}")
+
+
+FAKE_WRITER = '''
+import errno, os
+from sedflow.coupling import record
+real, calls = record.Recorder._append, [0]
+
+def failing(self, name, rows):
+    calls[0] += 1
+    if calls[0] > int(os.environ["SEDFLOW_FAIL_AFTER"]):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(self.path))
+    return real(self, name, rows)
+record.Recorder._append = failing
+'''
+
+
+@pytest.mark.solvers
+def test_an_unwritable_record_ends_the_run_in_one_line_and_the_next_run_goes_on(tmp_path):
+    """A fake writer (loaded into the coupling child through sitecustomize) refuses the
+    records with EACCES after 2400 appends (some 16 an exchange: past exchange 100 of 400,
+    checkpoints every 100): one line naming the file and the folder to make writable; the
+    records up to there
+    readable; the next run, writable again, goes on from its last checkpoint and ends as
+    the run made in one go."""
+    from test_coupled import prepare
+    from sedflow.coupling.supervisor import run_case
+    over = dict(coupling={"end_time": 0.04}, output={"particle_interval": 1, "checkpoint_interval": 100})
+    whole = prepare(tmp_path, "cloud", "whole", **over)
+    run_case(whole)
+    run = prepare(tmp_path, "cloud", "refused", **over)
+    (tmp_path / "site").mkdir()
+    (tmp_path / "site" / "sitecustomize.py").write_text(FAKE_WRITER)
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path / 'site'}:{os.environ.get('PYTHONPATH', '')}",
+           "SEDFLOW_FAIL_AFTER": "2400"}
+    res = subprocess.run([sys.executable, "-m", "sedflow.cli", "run", str(run)], capture_output=True, text=True,
+                         timeout=900, cwd=ROOT, env=env)
+    line = one_line(res)
+    assert res.returncode == 1 and line.startswith("sedflow: StorageError: cannot write ") and "Permission denied" in line
+    assert f"make {run / 'output'} writable" in line and f"sedflow run {run}" in line, line
+    with h5py.File(PARTICLES.path(run)) as h5:
+        written = h5[PARTICLES.exchange][:]
+    assert 100 < written.size < 400 and (np.diff(written) == 1).all()
+    timing = run_case(run)
+    k0 = timing["resumed_at"]
+    assert k0 in (100, 200, 300) and k0 < written.size
+    with h5py.File(PARTICLES.path(whole)) as a, h5py.File(PARTICLES.path(run)) as b:
+        assert np.array_equal(b[PARTICLES.exchange][:], a[PARTICLES.exchange][:])
+        np.testing.assert_array_equal(b[PARTICLES.x][:k0 + 11], a[PARTICLES.x][:k0 + 11])
+        np.testing.assert_allclose(b[PARTICLES.x][-1], a[PARTICLES.x][-1], rtol=0, atol=1e-12)
