@@ -52,7 +52,8 @@ def _case(tmp_path, shape, count=1300):
             "particles": {"count": count, "frozen_layers": 2,
                           "placement": {"kind": "bed", "region": [0, 0.012, 0, 0.02, 0, 0.002],
                                         "bed_shape": shape}},
-            "coupling": {"end_time": 0.001}, "fluid": {"mean_velocity": 0.1, "ranks": 1},
+            "coupling": {"end_time": 0.001, "averaging": {"sample": "trilinear"}},   # 1 dp cells at the bed
+            "fluid": {"mean_velocity": 0.1, "ranks": 1},
             "dem": {"ranks": 1}}
     cfg = load_case("config/cases.yaml", "case1a", over)
     return cfg, render(cfg, tmp_path / "run")
