@@ -2,8 +2,8 @@
 to the flux its flat bed carries, against the transport law the paper holds that case to.
 
 Per run folder (a flat bed in motion, analysed as Case 1 is: `analyse_case1`):
-- what it changed: every resolved setting that differs from the baseline run's
-  case.yaml (read, not typed);
+- what it changed: every resolved setting that differs from the case.yaml of the run of
+  the table it differs from least (read, not typed: one reduction at a time);
 - the interface cell: the height of the fluid cell that holds the bed surface hb, in dp;
 - Phi_Pois (Eq. 7, from the measured Re_bulk and hf) and Phi from the bed shear stress
   (the x-momentum the fluid loses to the grains per unit bed area, `transport_stage`);
@@ -33,7 +33,7 @@ from sedflow.analysis.transport import BED_LAWS, bed_law_q_star
 from sedflow.analysis.windows import flux_trend
 from sedflow.coupling.layout import FLUID
 
-__all__ = ["changes", "interface_cell", "markdown", "reduction_row", "write_reduction"]
+__all__ = ["changes", "interface_cell", "nearest", "markdown", "reduction_row", "write_reduction"]
 
 def _flat(d: dict, prefix: str = "") -> dict:
     out = {}
@@ -74,7 +74,15 @@ def _wall_per_second(run_dir: Path) -> float | None:
     return float(timing["loop_wall_seconds"]) / ((timing["exchanges"] - timing.get("resumed_at", 0)) * dt)
 
 
+def nearest(case: dict, others: list[dict]) -> dict:
+    """The run among `others` (resolved case.yaml files) that differs from `case` in the
+    fewest settings (the first such): what a row is read against."""
+    return min((o for o in others if o.get("name") != case.get("name")), key=lambda o: len(changes(case, o)))
+
+
 def reduction_row(run_dir: Path, law: str, baseline: dict, t_start: float | None = None) -> dict:
+    """One row: the run's flux against the law; `changes` against `baseline` (the case.yaml
+    it is read against)."""
     run_dir = Path(run_dir)
     c = yaml.safe_load((run_dir / "case.yaml").read_text())
     a = analyse_case1(run_dir, t_start)
@@ -87,7 +95,7 @@ def reduction_row(run_dir: Path, law: str, baseline: dict, t_start: float | None
     ref = bed_law_q_star(law, s["phi_pois"], stage.get("phi", math.nan), ga)
     trend = flux_trend(a["time"], a["qp"], s["t_start"])
     return {
-        "run": run_dir.name, "changes": changes(c, baseline),
+        "run": run_dir.name, "against": baseline.get("name"), "changes": changes(c, baseline),
         "interface_cell_dp": interface_cell(y_edges, s["hb"]) / dp,
         "hb_dp": s["hb"] / dp, "hf_dp": s["hf"] / dp, "Ga": ga,
         "phi_pois": s["phi_pois"], "phi_tau": stage.get("phi"), "q_star": q,
@@ -104,12 +112,13 @@ def _fmt(v, digits=3) -> str:
 
 
 def markdown(rows: list[dict]) -> str:
-    head = ("| run | changed against the baseline | interface cell / dp | Φ_Pois | Φ (bed stress) | q* | "
+    head = ("| run | what it changes (against the run of the table it differs from least) | interface cell / dp | Φ_Pois | Φ (bed stress) | q* | "
             "law's q* | q* / law | hm/dp | flux drift over the window | wall s per simulated s |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         ratio = _fmt(r["ratio"], 2) + ("" if r["steady"] else " (drifting: not compared)")
-        lines.append(f"| {r['run']} | {'; '.join(r['changes']) or 'baseline'} | {_fmt(r['interface_cell_dp'], 2)} | "
+        what = f"against {r['against']}: " + "; ".join(r["changes"]) if r["changes"] else "baseline"
+        lines.append(f"| {r['run']} | {what} | {_fmt(r['interface_cell_dp'], 2)} | "
                      f"{_fmt(r['phi_pois'])} | {_fmt(r['phi_tau'])} | {_fmt(r['q_star'])} ± {_fmt(r['q_star_err'], 1)} | "
                      f"{_fmt(r['law_q_star'])} | {ratio} | {_fmt(r['hm_dp'])} | {r['drift']:+.0%} | "
                      f"{_fmt(r['wall_per_simulated_second'], 4)} |")
@@ -119,8 +128,11 @@ def markdown(rows: list[dict]) -> str:
 
 
 def write_reduction(out_dir: Path, baseline_run: Path, runs: list[Path], law: str = "laminar") -> list[dict]:
-    baseline = yaml.safe_load((Path(baseline_run) / "case.yaml").read_text())
-    rows = [reduction_row(Path(r), law, baseline) for r in [baseline_run, *runs]]
+    """The table of baseline_run and runs, each row read against the run of the table it
+    differs from least (one reduction at a time)."""
+    dirs = [Path(baseline_run), *map(Path, runs)]
+    cases = [yaml.safe_load((d / "case.yaml").read_text()) for d in dirs]
+    rows = [reduction_row(d, law, nearest(c, cases[:max(i, 1)]) if i else c) for i, (d, c) in enumerate(zip(dirs, cases))]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "reduction.json").write_text(json.dumps(rows, indent=2) + "\n")

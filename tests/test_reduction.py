@@ -103,3 +103,11 @@ def test_the_input_check_holds_the_bed_cells_to_the_measured_limit():
     with pytest.raises(ConfigError, match=r"at most 1\.6 dp"):
         load_case(cat, "case2a_laptop", {"domain": {"cells": [22, 32, 2], "grading_y": [[1.0, 1.0, 1.0]]},
                                          "coupling": {"averaging": {"sample": "trilinear"}}})
+
+
+def test_each_row_is_read_against_the_run_it_differs_from_least():
+    base = {"name": "ny50", "domain": {"cells": [22, 50, 2]}, "contact": {"stiffness": 20.0}}
+    graded = {"name": "graded", "domain": {"cells": [22, 72, 2]}, "contact": {"stiffness": 20.0}}
+    stiff = {"name": "kn200", "domain": {"cells": [22, 72, 2]}, "contact": {"stiffness": 200.0}}
+    assert reduction.nearest(stiff, [base, graded])["name"] == "graded"      # 1 change, not 2
+    assert reduction.nearest(graded, [base, graded])["name"] == "ny50"       # never itself
