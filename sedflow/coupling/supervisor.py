@@ -219,10 +219,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
         try:
             rc = _supervise(child, beat, failure, cfg.name, stop)
         finally:
-            try:
-                os.killpg(child.pid, signal.SIGKILL)   # whatever of the run is left
-            except ProcessLookupError:
-                pass
+            _end_group(child)                          # whatever of the run is left
             remove_exchange_dir(run_dir / "fluid" / "exchange")
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
@@ -253,6 +250,28 @@ def _reported(failure: Path) -> dict | None:
         return json.loads(failure.read_text())
     except (OSError, ValueError):
         return None
+
+
+def _end_group(child: subprocess.Popen, grace: float = 30.0) -> None:
+    """SIGKILL the run's process group (the child and its solvers) and wait, up to grace
+    seconds, until none of it is left: a SIGKILLed process goes when the kernel next runs
+    it, which on a loaded machine is not at once, and a run that has returned should leave
+    no solver behind holding its files."""
+    try:
+        os.killpg(child.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        return
+    deadline = time.monotonic() + grace
+    try:
+        child.wait(timeout=grace)                  # reaped, so the group can empty
+    except subprocess.TimeoutExpired:
+        return
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(child.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
 
 
 def _supervise(child: subprocess.Popen, beat: Path, failure: Path, name: str, stop: StopOnRequest) -> int:
