@@ -396,6 +396,12 @@ def main(argv=None) -> int:
             raise
         report(type(e).__name__, str(e))
         return 1
+    finally:
+        # the loop is over: a stop request from now on (the job's time limit reached while
+        # this child exits) has nothing left to stop, and Python's exit would put the
+        # default action (death) back in place of the handler
+        for sig in (signal.SIGUSR1, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
     return 0
 
 
