@@ -169,7 +169,8 @@ def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
     ug = ug_of(cfg)
     qp = sediment_flux(vx_all, dp, lx, lz)                  # qp(t), Eq. 9 (frozen grains add 0)
     trend = flux_trend(t, qp, t_start)
-    rate = q_star(float(qp[sel].mean()), ug, dp)
+    qp_mean = float(qp[sel].mean())
+    rate = q_star(qp_mean, ug, dp)
     phi = shields(flow.get("u_tau_drag", flow["u_tau"]) ** 2, ug)
     u_term = schiller_naumann_terminal_velocity(dp, p["density"], fl["rho"], fl["nu"], gravity(cfg))
     split = {"velocity": suspended_fraction(vx, split_by_velocity(vx, u_term))}
@@ -193,7 +194,7 @@ def suspended_metrics(run_dir, t_start=None) -> tuple[dict, dict]:
          "cf_over_nikuradse": metric(flow["cf"] / flow["cf_nikuradse"], 1.0, 0.0, "-", at_least=True, **only,
                                      reference_source="Cf above Nikuradse's rough-channel value (ks = dp)"),
          "transport_rate_q_star": transport_metric(
-             {"qp": float(qp[sel].mean()), "ug": ug, "dp": dp, "phi": phi, "Ga": galileo(cfg),
+             {"qp": qp_mean, "ug": ug, "dp": dp, "phi": phi, "Ga": galileo(cfg),
               "flux_drift": trend["drift"], "flux_steady": trend["steady"]}, "suspended", reduced),
          "suspended_fraction": metric(split["velocity"], 0.1, 0.0, "-", at_least=True, **only,
                                       reference_source="the suspended regime: >= 10 % of the flux with ux > 3 u_term",

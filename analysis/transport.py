@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from sedflow.analysis.metrics import metric
+from sedflow.analysis.numbers import q_star
 from sedflow.analysis.profiles import crossing_height
 from sedflow.analysis.references import TRANSPORT_FORMULAS, qp_regression
 
@@ -103,7 +104,7 @@ def transport_metric(s: dict, kind: str, reduced: bool) -> dict:
     law = REGIME_LAW[kind]
     q_ref = bed_law_q_star(law, s.get("phi_pois", math.nan), s["phi"], s["Ga"])
     steady = bool(s.get("flux_steady", True))
-    return metric(s["qp"] / (s["ug"] * s["dp"]), q_ref, LAW_TOLERANCE[law] if q_ref > 0 else 1e-3, "-",
+    return metric(q_star(s["qp"], s["ug"], s["dp"]), q_ref, LAW_TOLERANCE[law] if q_ref > 0 else 1e-3, "-",
                   absolute=not q_ref > 0, report_only=reduced or not steady, phi=s["phi"],
                   phi_pois=s.get("phi_pois"), Ga=s["Ga"], law=law, flux_drift=s.get("flux_drift"), steady=steady,
                   **({} if steady else {"comparison": "not compared: the flux drifts "

@@ -21,6 +21,15 @@ def md_rows(path: Path) -> list[dict]:
     return [dict(zip(head, (c.strip() for c in ln.strip("|").split("|")))) for ln in lines[2:]]
 
 
+def _save(fig, out: Path, name: str) -> Path:
+    """out/name.png at 120 dpi, the figure closed."""
+    fig.tight_layout()
+    png = out / f"{name}.png"
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return png
+
+
 def _label(r: dict) -> str:
     parts = [r["drag"], f"{r['dem_steps']} DEM steps"]
     if r["cfd_steps"] > 1:
@@ -49,11 +58,7 @@ def convergence(folder: Path, out: Path) -> Path:
         ax.set_title(f"Case {flow}, 1 s (reduced), statistics 0.5–1 s", fontsize=10)
         ax.invert_yaxis()
     axes[0][-1].legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    png = out / "fig_convergence.png"
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    return png
+    return _save(fig, out, "fig_convergence")
 
 
 def bench_parallel(folder: Path, out: Path) -> Path:
@@ -69,11 +74,7 @@ def bench_parallel(folder: Path, out: Path) -> Path:
     ax.set_xlabel("wall time for 698 exchanges of Case 1a's bed (s)")
     ax.set_title("DEM + fluid ranks, transport (bench_parallel)", fontsize=10)
     ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    png = out / "fig_bench_parallel.png"
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    return png
+    return _save(fig, out, "fig_bench_parallel")
 
 
 def bench_scaling(folder: Path, out: Path) -> Path:
@@ -88,11 +89,7 @@ def bench_scaling(folder: Path, out: Path) -> Path:
     ax.set_ylabel("µs per grain-step")
     ax.set_title("Cost per grain-step (bench_scaling)", fontsize=10)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    png = out / "fig_bench_scaling.png"
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
-    return png
+    return _save(fig, out, "fig_bench_scaling")
 
 
 def main(folder="docs/validation") -> list[Path]:
