@@ -8,6 +8,7 @@ silently missed a step must not stay green."""
 import ctypes.util
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
@@ -68,3 +69,14 @@ def drawn(monkeypatch):
     monkeypatch.setattr(figures, "save", spy)
     monkeypatch.setattr(figures_transport, "save", spy)
     return seen
+
+
+@pytest.fixture
+def workflow_copy(tmp_path):
+    """tmp_path holding a copy of the project's workflow (Snakefile, workflow/, config/),
+    for a Snakemake run whose runs/ and results/ stay out of the checkout."""
+    root = Path(__file__).resolve().parent.parent
+    for item in ("Snakefile", "workflow", "config"):
+        src = root / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    return tmp_path

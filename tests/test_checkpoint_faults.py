@@ -6,7 +6,6 @@ and nothing is deleted; a save that dies half way leaves the previous one curren
 import json
 import os
 
-import numpy as np
 import pytest
 
 from fakes import case

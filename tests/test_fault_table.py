@@ -12,7 +12,6 @@ import os
 import re
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "validation" / "reliability.md"

@@ -2,7 +2,6 @@
 (settle in LIGGGHTS -> mesh -> coupled run -> metrics -> figures -> report)."""
 import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,13 +15,9 @@ from sedflow.coupling.layout import PARTICLES
 
 pytestmark = pytest.mark.solvers
 
-ROOT = Path(__file__).resolve().parent.parent
 
-
-def test_smoke_case_through_snakemake(tmp_path):
-    for item in ("Snakefile", "workflow", "config"):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+def test_smoke_case_through_snakemake(workflow_copy):
+    tmp_path = workflow_copy
     snakemake = Path(sys.executable).with_name("snakemake")
     res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/laptop", "validate_smoke"],
                          cwd=tmp_path, capture_output=True, text=True, timeout=900)

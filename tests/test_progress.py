@@ -2,20 +2,15 @@
 names its case and what it makes, and a coupled run prints its simulated time and ETA
 (the full pipeline's output is checked in tests/test_pipeline.py)."""
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 from sedflow.coupling.loop import Progress
 
-ROOT = Path(__file__).resolve().parent.parent
 
-
-def test_every_job_of_the_smoke_pipeline_says_which_case_and_what(tmp_path):
-    for item in ("Snakefile", "workflow", "config"):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+def test_every_job_of_the_smoke_pipeline_says_which_case_and_what(workflow_copy):
+    tmp_path = workflow_copy
     snakemake = Path(sys.executable).with_name("snakemake")
     res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/laptop", "-n", "validate_smoke"],
                          cwd=tmp_path, capture_output=True, text=True, timeout=300, check=False)
