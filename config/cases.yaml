@@ -226,7 +226,9 @@ cases:
   case2b_laptop:
     extends: case2b
     domain: {size: [0.156, 0.0167, 0.006], cells: [60, 40, 4]}
-    fluid: {spinup: 0.46, ranks: 1}
+    # at least 0.46 s of spin-up (0.86 flow-through times), then on until the bed stress is
+    # steady (fluid.spinup_max), at most 4x that: the paper's 9.2 s is 20 flow-throughs
+    fluid: {spinup: 0.46, spinup_max: 1.84, ranks: 1}
     particles: {count: 30000, frozen_layers: 2, placement: {kind: bed, region: [0, 0.156, 0, 0.010, 0, 0.006]}}
     contact: {stiffness: 20.0}
     dem: {ranks: 1, transport: library}

@@ -386,19 +386,23 @@ def test_parallel_run_resumes_from_its_checkpoint(tmp_path):
 
 
 def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
-    """Case 1a's smoke bed from rest, 0.01 s of flow over the frozen grains: the fields
-    at the end become fluid/0, no later time folder is left, the bed slows the flow
-    inside it, and the coupled run then starts from them."""
+    """Case 1a's smoke bed from rest, at least 0.01 s of flow over the frozen grains and at
+    most 0.02 s (fluid.spinup_max): the flow from rest still accelerates at 0.01 s, so its
+    driving gradient drifts and the spin-up goes on, half of 0.01 s at a time, until it is
+    steady or 0.02 s have run. The fields at the end become fluid/0, no later time folder
+    is left, the bed slows the flow inside it, and the coupled run then starts from them."""
     import foamlib
-    from sedflow.coupling.spinup import spin_up
+    from sedflow.coupling.spinup import SPINUP_DRIFT, drive_steadiness, spin_up
     from sedflow.settle import settle
-    run = prepare(tmp_path, "case1a_smoke", "spin", fluid={"initial": "rest", "spinup": 0.01},
+    run = prepare(tmp_path, "case1a_smoke", "spin", fluid={"initial": "rest", "spinup": 0.01, "spinup_max": 0.02},
                   coupling={"end_time": 0.001})
     settle(run)
     info = spin_up(run)
     dt = load_case(run / "case.yaml").exchange_interval
-    n = int(np.ceil(0.01 / dt))
-    assert info["exchanges"] == n and info["spinup_seconds"] == pytest.approx(n * dt, rel=1e-6)
+    n, n_max = (int(np.ceil(s / dt - 1e-9)) for s in (0.01, 0.02))
+    m = info["exchanges"]
+    assert m == n_max or (m - n) % (n // 2) == 0 and n < m < n_max and info["steady"]
+    assert info["spinup_seconds"] == pytest.approx(m * dt, rel=1e-6)
     assert [p.name for p in (run / "fluid").iterdir() if p.name.replace(".", "").isdigit()] == ["0"]
     U = np.asarray(foamlib.FoamFieldFile(run / "fluid" / "0" / "U").internal_field)
     bed_top = json.loads((run / "dem" / "bed.json").read_text())["bed_top"]
@@ -407,13 +411,32 @@ def test_spinup_over_the_frozen_bed_becomes_the_initial_flow(tmp_path):
     ux = U[:, 0].reshape(2, 50, 4).mean(axis=(0, 2))  # blockMesh order: x fastest, then y, then z
     assert ux[yc > bed_top + 0.002].mean() > 0.05 > 10 * ux[yc < bed_top - 0.002].mean()
     with h5py.File(SPINUP_FLUID.path(run)) as f:   # every 20 exchanges
-        assert f[SPINUP_FLUID.UU].shape == (n // 20, 50, 6) and f[SPINUP_FLUID.U].shape == (n // 20, 50, 3)
+        assert f[SPINUP_FLUID.UU].shape == (m // 20, 50, 6) and f[SPINUP_FLUID.U].shape == (m // 20, 50, 3)
         np.testing.assert_allclose(f[SPINUP_FLUID.U][:, :, 0], f[SPINUP_FLUID.Ux][:], rtol=1e-12)
-        assert f[SPINUP_FLUID.time][-1] == pytest.approx(n // 20 * 20 * dt, rel=1e-9)
+        assert f[SPINUP_FLUID.time][-1] == pytest.approx(m // 20 * 20 * dt, rel=1e-9)
         # the driving pressure gradient, every exchange: positive, as the flow accelerates
-        assert f[SPINUP_FLUID.driving_gradient].shape == (n,) and (f[SPINUP_FLUID.driving_gradient][:] > 0).all()
+        G = f[SPINUP_FLUID.driving_gradient][:]
+        t = f[SPINUP_FLUID.driving_time][:]
+    assert G.shape == (m,) and (G > 0).all()
+    # it went on because the first 0.01 s were not steady; what it reports is its whole record's
+    first = drive_steadiness(t[:n], G[:n])
+    assert first["steady"] is False and abs(first["drive_drift"]) > SPINUP_DRIFT and m > n
+    assert drive_steadiness(t, G) == {k: info[k] for k in ("drive_mean", "drive_drift", "steady")}
     timing = run_case(run)
     assert timing["exchanges"] == int(np.ceil(0.001 / dt - 1e-9)) and timing["resumed_at"] == 0
+
+
+def test_the_spinups_steadiness_is_the_drift_of_its_driving_gradient():
+    """Hand-computed: G = 1 + 0.2 t over t in [0, 1]; the line over the second half rises
+    0.1 across it, its mean there is 1.15, so the drift is 0.1 / 1.15 = 0.087 > 0.05;
+    a constant G is steady; no driving gradient (nan) gives no verdict."""
+    from sedflow.coupling.spinup import drive_steadiness
+    t = np.linspace(0, 1, 1001)
+    ramp = drive_steadiness(t, 1 + 0.2 * t)
+    assert ramp["drive_drift"] == pytest.approx(0.1 / 1.15, rel=1e-9) and ramp["steady"] is False
+    assert ramp["drive_mean"] == pytest.approx(1.15, rel=1e-9)
+    assert drive_steadiness(t, np.full_like(t, 3.0))["steady"] is True
+    assert drive_steadiness(t, np.full_like(t, np.nan)) == {"drive_drift": None, "steady": None}
 
 
 def test_resumed_run_against_the_uninterrupted_and_a_1e12_m_nudge(tmp_path):

@@ -56,6 +56,8 @@ BAD = [
     ("periodic_suspension", {"gravity": [1.0, -9.81, 0.0]}, "gravity"),
     ("case1a", {"fluid.perturbation": 0.1, "fluid.initial": "rest"}, "perturbation"),
     ("case1a", {"fluid.spinup": -1.0}, "fluid.spinup"),
+    ("case1a", {"fluid.spinup": 0.5, "fluid.spinup_max": 0.2}, "spinup_max"),
+    ("settling", {"fluid.spinup": 0.5, "fluid.spinup_max": 1.0}, "mean_velocity"),
     ("case1a", {"regime": "ripples"}, "regime"),
     ("settling", {"fluid.initial": "turbulent"}, "fluid.initial"),
     ("settling", {"fluid.write_interval": 1e-9}, "fluid.write_interval"),

@@ -103,6 +103,10 @@ class Fluid(_Strict):
                                 "flow above the bed, rms as a fraction of its peak (triggers LES turbulence)")
     spinup: float = Field(0.0, ge=0, description="simulated seconds of flow over the frozen settled bed "
                           "before the coupled run (`sedflow spinup`); 0: none")
+    spinup_max: float = Field(0.0, ge=0, description="if above spinup: the spin-up goes on past `spinup`, "
+                              "half of it at a time, until the driving gradient (the bed and wall stress) "
+                              "has stopped drifting over its last half, for at most this many seconds; "
+                              "0: exactly `spinup` (its drift is measured and reported either way)")
     write_interval: float = Field(0.1, gt=0, description="simulated seconds between OpenFOAM field writes")
     ranks: int = Field(1, ge=1, description="MPI ranks of sedflowFoam (decomposePar: slabs along x)")
     # the pressure-velocity coupling and its solves (system/fvSolution); what holds the
@@ -134,6 +138,12 @@ class Fluid(_Strict):
         if self.perturbation > 0 and self.initial != "poiseuille":
             raise ValueError("perturbation: perturbs the initial profile; set initial: poiseuille "
                              "(or perturbation: 0)")
+        if self.spinup_max and self.spinup_max < self.spinup:
+            raise ValueError(f"spinup_max: {self.spinup_max:g} s is below spinup ({self.spinup:g} s); "
+                             "set it above spinup to let the spin-up go on until steady, or 0")
+        if self.spinup_max > self.spinup and self.mean_velocity is None:
+            raise ValueError("spinup_max: the spin-up's steadiness is read from meanVelocityForce's "
+                             "driving gradient; set fluid.mean_velocity, or spinup_max: 0")
         return self
 
 

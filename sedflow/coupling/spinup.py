@@ -8,10 +8,16 @@ positions (the fluid sees their solid fraction and their drag toward zero veloci
 LIGGGHTS does not run), then makes the final fields the coupled run's initial fields
 (fluid/0) and writes output/spinup.json, with the flow's layer statistics every
 `output.particle_interval` exchanges in output/spinup_fluid.h5 (as fluid.h5: the clear-
-water LES check reads them) and, where `output.vtk_interval` > 0, the fluid snapshots
+water LES check reads them; the driving gradient every exchange) and, where `output.vtk_interval` > 0, the fluid snapshots
 every that many exchanges in output/spinup_vtk/ (fluid_<k>.vtu: U, grad p, eps_s, as the
 coupled run's output/vtk; the flow check over the frozen dune reads them). It is all or
 nothing: fluid/0 changes only when the spin-up has finished.
+
+Whether the flow is developed is measured, not assumed: meanVelocityForce's driving
+gradient G balances the bed's and the walls' stress, and the spin-up is steady when the
+line fitted to G over its last half moves it by at most SPINUP_DRIFT (spinup.json:
+`drive_drift`, `steady`). With `fluid.spinup_max` above `fluid.spinup` it goes on, half of
+`spinup` at a time, until it is steady or has run `spinup_max` seconds.
 """
 from __future__ import annotations
 
@@ -24,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sedflow.analysis.windows import flux_trend
 from sedflow.bed import FROZEN, read_data
 from sedflow.config import check_machine, load_case
 from sedflow.coupling.coupler import Coupler
@@ -33,6 +40,25 @@ from sedflow.coupling.layout import SPINUP_FLUID
 from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder, VtkWriter
 from sedflow.foam import run_utility
+
+
+# the bed stress is steady when G's fitted line over the last half of the spin-up moves by
+# at most this share of its mean (a turbulent G fluctuates by more from step to step;
+# the fit averages that out)
+SPINUP_DRIFT = 0.05
+
+
+def drive_steadiness(t, G) -> dict:
+    """The driving gradient's drift over the second half of the series (t, G), and whether
+    it is within SPINUP_DRIFT; None where there is no driving gradient (nan)."""
+    t, G = np.asarray(t, dtype=float), np.asarray(G, dtype=float)
+    keep = np.isfinite(G)
+    if keep.sum() < 2:
+        return {"drive_drift": None, "steady": None}
+    t, G = t[keep], G[keep]
+    trend = flux_trend(t, G, t_start=t[0] + 0.5 * (t[-1] - t[0]))
+    return {"drive_mean": float(G[t >= t[0] + 0.5 * (t[-1] - t[0])].mean()),
+            "drive_drift": trend["drift"], "steady": bool(abs(trend["drift"]) <= SPINUP_DRIFT)}
 
 
 @dataclass
@@ -72,12 +98,22 @@ def spin_up(run_dir: Path) -> dict:
             if (out / "spinup_vtk").exists():
                 shutil.rmtree(out / "spinup_vtk")     # a repeated spin-up's snapshots only
             snaps = VtkWriter(out / "spinup_vtk", cfg.output.vtk_interval, grid)
+            times, gradients = [], []
+            # past `spinup`: half of it more at a time until G is steady or spinup_max is run
+            n_max = max(n, math.ceil(cfg.fluid.spinup_max / cfg.exchange_interval - 1e-9))
+            more = max(1, n // 2)
             with FluidRecorder(out / SPINUP_FLUID.file, cfg.output.particle_interval, grid) as rec:
-                for k in range(1, n + 1):
+                k, stop_at = 0, n
+                while k < stop_at:
+                    k += 1
                     fields = coupler.to_mesh(bed, flow)
                     flow = fluid.step(k, fields)
                     rec.write(k, flow.time, coupler.eps_s, flow, fields)
                     snaps.write_fluid(k, flow.time, flow, coupler.eps_s)
+                    times.append(flow.time)
+                    gradients.append(flow.drive)
+                    if k == stop_at and stop_at < n_max and not drive_steadiness(times, gradients)["steady"]:
+                        stop_at = min(n_max, stop_at + more)
             t_end = fluid.checkpoint(flow.drive)
     finally:
         remove_exchange_dir(fluid_dir / "exchange")
@@ -99,8 +135,9 @@ def spin_up(run_dir: Path) -> dict:
     for p in dirs:
         shutil.rmtree(p)
     umax = float(np.abs(flow.U[:, 0]).max())
-    info = {"spinup_seconds": t_end, "exchanges": n, "wall_seconds": time.monotonic() - wall0,
+    info = {"spinup_seconds": t_end, "exchanges": k, "wall_seconds": time.monotonic() - wall0,
             "flow_through_times": t_end * float(np.mean(flow.U[:, 0])) / cfg.domain.size[0],
-            "max_Ux": umax, "fields_from": last.name}
+            "max_Ux": umax, "fields_from": last.name, **drive_steadiness(times, gradients),
+            "steady_limit": SPINUP_DRIFT}
     (out / "spinup.json").write_text(json.dumps(info, indent=2) + "\n")
     return info
