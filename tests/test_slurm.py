@@ -4,9 +4,9 @@ rule an sbatch job with the cores its solvers use. Runs where a SLURM controller
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -23,10 +23,8 @@ def slurm_up() -> bool:
 
 
 @pytest.mark.skipif(not slurm_up(), reason="no SLURM controller here (CI starts one: scripts/slurm_single_node.sh)")
-def test_smoke_through_the_slurm_profile(tmp_path):
-    for item in ("Snakefile", "workflow", "config"):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+def test_smoke_through_the_slurm_profile(workflow_copy):
+    tmp_path = workflow_copy
     snakemake = Path(sys.executable).with_name("snakemake")
     # partition (and account, where the cluster has accounts) without editing the profile:
     # SLURM's own SBATCH_PARTITION / SBATCH_ACCOUNT
@@ -46,35 +44,46 @@ def test_smoke_through_the_slurm_profile(tmp_path):
 
 
 @pytest.mark.skipif(not slurm_up(), reason="no SLURM controller here (CI starts one: scripts/slurm_single_node.sh)")
-def test_a_run_longer_than_its_job_is_chained_over_jobs_by_the_profile(tmp_path):
-    """The cloud for 0.9 s (9000 exchanges: ~2 min of exchange loop on an idle machine,
-    so about 3 jobs, more on a loaded one) through the SLURM profile with 1-minute jobs:
+def test_a_run_longer_than_its_job_is_chained_over_jobs_by_the_profile(workflow_copy):
+    """The cloud for 0.9 s (9000 exchanges) through the SLURM profile with 1-minute jobs:
     each `sedflow run` stops ahead of its job's limit with a checkpoint (exit 75), the
-    profile's retries submit the next job, which goes on from it; the records are those
-    of the same run made in one go, outside SLURM: bitwise to 10 exchanges past the first
-    stop, then to round-off grown by the collisions (a restart rebuilds LIGGGHTS'
-    neighbour lists, and puts a grain that left the periodic box back at once: measured
-    1.4e-7 m over 2000 exchanges, grains 0.5 mm), held within 1e-6 m for 2000 exchanges
-    past the first stop; further on the colliding cloud amplifies round-off, and the
-    records are held to the same exchanges."""
+    profile's retries submit the next job, which goes on from it. How many exchanges fit
+    in a job depends on the machine (CI's ran all 9000 in one minute), so the same run is
+    first made in one go outside SLURM and timed, and the stop margin is set so that each
+    job works about a quarter of that: 2-5 jobs on any machine (here, idle: one go 45 s, a
+    third of it per job gave 2). The records are those
+    of the one-go run: bitwise to 10 exchanges past the first stop, then to round-off grown
+    by the collisions (a restart rebuilds LIGGGHTS' neighbour lists, and puts a grain that
+    left the periodic box back at once: measured 1.4e-7 m over 2000 exchanges, grains
+    0.5 mm), held within 1e-6 m for 2000 exchanges past the first stop; further on the
+    colliding cloud amplifies round-off, and the records are held to the same exchanges."""
     import h5py
     import numpy as np
     import yaml
+    tmp_path = workflow_copy
     from sedflow.case import render
     from sedflow.config import load_case
     from sedflow.coupling.layout import PARTICLES
     from sedflow.coupling.supervisor import run_case
     from sedflow.foam import run_utility
+    whole = tmp_path / "whole"
+    render(load_case(ROOT / "config" / "cases.yaml", "cloud",
+                     {"coupling": {"end_time": 0.9}, "output": {"checkpoint_interval": 1000}}), whole)
+    run_utility(["blockMesh"], whole / "fluid", "log.blockMesh")
+    start = time.monotonic()
+    run_case(whole)
+    one_go = time.monotonic() - start
+    # a job's working time is what squeue says is left when `sedflow run` starts (the
+    # minute less ~5 s of job and Snakemake startup) less the margin: here a quarter of the
+    # one-go run, 8 to 40 s
+    margin = 50 - min(40.0, max(8.0, one_go / 4))
     over = {"coupling.end_time": 0.9, "output.checkpoint_interval": 1000}
-    for item in ("Snakefile", "workflow", "config"):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
     wf = tmp_path / "workflow" / "config.yaml"
     settings = yaml.safe_load(wf.read_text())
     settings["overrides"]["paper"] = {"cloud": over}        # the profile's scale
     wf.write_text(yaml.safe_dump(settings))
     snakemake = Path(sys.executable).with_name("snakemake")
-    env = {**os.environ, "SBATCH_PARTITION": "compute"}
+    env = {**os.environ, "SBATCH_PARTITION": "compute", "SEDFLOW_STOP_MARGIN": f"{margin:.0f}"}
     res = subprocess.run([str(snakemake), "--profile", "workflow/profiles/slurm", "runs/cloud/output/timing.json",
                           "--set-resources", "couple:runtime=1", "--slurm-status-command", "squeue",
                           "--slurm-keep-successful-logs"],
@@ -82,14 +91,10 @@ def test_a_run_longer_than_its_job_is_chained_over_jobs_by_the_profile(tmp_path)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     jobs = sorted((tmp_path / ".snakemake" / "slurm_logs" / "rule_couple").glob("*/*.log"))
     stopped = [j for j in jobs if "RunStopped: stopped at exchange" in j.read_text(errors="replace")]
-    print(f"{len(jobs)} couple jobs, {len(stopped)} stopped ahead of their limit")
+    print(f"one go {one_go:.0f} s, stop margin {margin:.0f} s: {len(jobs)} couple jobs, "
+          f"{len(stopped)} stopped ahead of their limit")
     assert len(jobs) >= 2 and len(stopped) == len(jobs) - 1, [j.read_text()[-500:] for j in jobs]
     first = min(int(re.search(r"stopped at exchange (\d+)", j.read_text(errors="replace")).group(1)) for j in stopped)
-    whole = tmp_path / "whole"
-    render(load_case(ROOT / "config" / "cases.yaml", "cloud",
-                     {"coupling": {"end_time": 0.9}, "output": {"checkpoint_interval": 1000}}), whole)
-    run_utility(["blockMesh"], whole / "fluid", "log.blockMesh")
-    run_case(whole)
     box = np.array(load_case(whole / "case.yaml").domain.size)
     with h5py.File(PARTICLES.path(whole)) as a, h5py.File(PARTICLES.path(tmp_path / "runs" / "cloud")) as b:
         assert np.array_equal(a[PARTICLES.exchange][:], b[PARTICLES.exchange][:])
