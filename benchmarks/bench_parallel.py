@@ -17,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-from common import liggghts_alone, settled_run, summary
+from common import TABLE_HEAD, liggghts_alone, settled_run, summary, table_row
 
 from sedflow.analysis.metrics import metric
 from sedflow.config import load_case
@@ -47,12 +47,7 @@ def main(catalogue: str, runs: str, out: str) -> None:
         steps = t["exchanges"] * load_case(run / "case.yaml").coupling.dem_steps_per_exchange
         s = summary(t, liggghts_alone(run, steps, dem_ranks), steps)
         walls[label] = t["loop_wall_seconds"]
-        sh = s["shares"]
-        rows.append(f"| {label} | {t['exchanges']} | {t['loop_wall_seconds']:.2f} | "
-                    f"{t['dem_compute_seconds']:.2f} | {t['fluid_compute_seconds']:.2f} | "
-                    f"{100 * sh['fluid']:.0f} / {100 * sh['dem']:.0f} / {100 * sh['coupler']:.0f} | "
-                    f"{t['overhead_ratio']:.3f} | {s['liggghts_alone_seconds']:.2f} | "
-                    f"{s['wall_over_liggghts_alone']:.2f} | {s['coupler_ms_per_exchange']:.2f} |")
+        rows.append(table_row(label, t, s))
         print(rows[-1], flush=True)
         if label == "1+1 library":
             ratio = t["overhead_ratio"]
@@ -68,10 +63,7 @@ def main(catalogue: str, runs: str, out: str) -> None:
     m["overhead_ratio"]["pass"] = ratio <= LIMIT
     m["speedup_two_cores"]["pass"] = speedup >= SPEEDUP
     (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
-    (out / "table.md").write_text(
-        "| arrangement | exchanges | loop wall s | LIGGGHTS s | OpenFOAM s | fluid / DEM / coupler % | "
-        "ratio | LIGGGHTS alone s | wall / LIGGGHTS alone | coupler ms/exchange |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n")
+    (out / "table.md").write_text(TABLE_HEAD + "\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

@@ -102,3 +102,18 @@ def line(label: str, s: dict, limit: float) -> str:
             f"overhead ratio {s['overhead_ratio']:.3f} ({s['overhead_ratio'] / limit:.3f} of the {limit} limit), "
             f"{s['wall_over_liggghts_alone']:.2f}x LIGGGHTS alone ({s['liggghts_alone_seconds']:.2f} s), "
             f"coupler {s['coupler_ms_per_exchange']:.2f} ms/exchange")
+
+
+TABLE_HEAD = ("| arrangement | exchanges | loop wall s | LIGGGHTS s | OpenFOAM s | fluid / DEM / coupler % | "
+              "ratio | LIGGGHTS alone s | wall / LIGGGHTS alone | coupler ms/exchange |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n")
+
+
+def table_row(label: str, timing: dict, s: dict) -> str:
+    """One arrangement's row of TABLE_HEAD's table, from its timing.json and summary."""
+    sh = s["shares"]
+    return (f"| {label} | {timing['exchanges']} | {timing['loop_wall_seconds']:.2f} | "
+            f"{timing['dem_compute_seconds']:.2f} | {timing['fluid_compute_seconds']:.2f} | "
+            f"{100 * sh['fluid']:.0f} / {100 * sh['dem']:.0f} / {100 * sh['coupler']:.0f} | "
+            f"{timing['overhead_ratio']:.3f} | {s['liggghts_alone_seconds']:.2f} | "
+            f"{s['wall_over_liggghts_alone']:.2f} | {s['coupler_ms_per_exchange']:.2f} |")

@@ -77,6 +77,12 @@ cases:
     coupling: {end_time: 0.02}
     output: {particle_interval: 100, progress_interval: 10, vtk_interval: 0, checkpoint_interval: 0}
 
+  # the faithful reduced 2a bed (case2a_laptop) for the same benchmark, beside the old one
+  bench_dunes_faithful:
+    extends: case2a_laptop
+    coupling: {end_time: 0.02}
+    output: {particle_interval: 100, progress_interval: 10, vtk_interval: 0, checkpoint_interval: 0}
+
   # Case 1a "as SediFoam": the authors' BL24 scheme (one key) on their graded mesh,
   # 20 cells over 0-8 mm shrinking 10x towards the bed, 40 + 40 uniform above.
   case1a_sedifoam:
@@ -98,6 +104,12 @@ cases:
                     sweep: {coupling.dem_steps_per_exchange: [10, 5, 2, 1]}, sweep_label: n}
   conv1d_explicit: {extends: _conv1d, coupling: {fluid_drag: explicit},
                     sweep: {coupling.dem_steps_per_exchange: [10, 5, 2, 1]}, sweep_label: n}
+  # the fluid every 30 DEM steps (3x the CFD step above) with the implicit_b scheme (model B,
+  # the fluid's drag implicit; issue 36), against the 10-step explicit runs
+  conv1b_implicit_b: {extends: _conv1b, coupling: {scheme: implicit_b},
+                      sweep: {coupling.dem_steps_per_exchange: [30]}, sweep_label: n}
+  conv1d_implicit_b: {extends: _conv1d, coupling: {scheme: implicit_b},
+                      sweep: {coupling.dem_steps_per_exchange: [30]}, sweep_label: n}
   conv1b_explicit_dt2: {extends: _conv1b, coupling: {fluid_drag: explicit}, fluid: {timestep: 2.151797151168794e-05}}
   conv1d_explicit_dt2: {extends: _conv1d, coupling: {fluid_drag: explicit}, fluid: {timestep: 2.151797151168794e-05}}
   conv1b_explicit_ny2: {extends: _conv1b, coupling: {fluid_drag: explicit}, domain: {cells: [16, 200, 4]}}
@@ -267,6 +279,8 @@ cases:
     domain: {size: [0.039, 0.0384, 0.008], cells: [22, 72, 6]}
     particles: {count: 10000, placement: {kind: bed, region: [0, 0.039, 0, 0.012, 0, 0.008]}}
     coupling: {end_time: 1.0}
+  # the implicit_b scheme with the fluid every 30 DEM steps (issue 36), against flat2a_graded
+  flat2a_implicit_b30: {extends: flat2a_graded, coupling: {scheme: implicit_b, dem_steps_per_exchange: 30}}
   flat2a_carved:
     extends: flat2a_graded
     particles: {placement: {bed_shape: {kind: sinusoid, height: 0.0005, wavelength: 0.039}}}

@@ -277,3 +277,18 @@ def test_files_at_the_bounds_load_in_time(tmp_path):
 def test_a_catalogue_that_is_not_a_file_is_one_line(tmp_path, make):
     with pytest.raises(ConfigError, match="not a regular file"):
         load_case(make(tmp_path), "a")
+
+
+def test_a_bed_takes_the_implicit_drag_with_model_b():
+    """Model A's implicit drag is refused for a bed (its grains' explicit pressure-gradient
+    force leaves the bed unstable); the implicit_b scheme (model B, the drag carrying the
+    pressure gradient) is accepted, at 30 DEM steps per exchange, where the explicit drag's
+    relaxation check refuses 2a above 7."""
+    CAT = Path(__file__).resolve().parent.parent / "config" / "cases.yaml"
+    with pytest.raises(ConfigError, match="model: B"):
+        load_case(CAT, "case2a_laptop", {"coupling": {"fluid_drag": "implicit"}})
+    with pytest.raises(ConfigError, match="at most 7"):
+        load_case(CAT, "case2a_laptop", {"coupling": {"dem_steps_per_exchange": 30}})
+    c = load_case(CAT, "case2a_laptop", {"coupling": {"scheme": "implicit_b", "dem_steps_per_exchange": 30}}).coupling
+    assert (c.model, c.forces, c.fluid_drag, c.averaging.sample, c.averaging.confine) == \
+        ("B", ["buoyancy", "lift"], "implicit", "cell", True)

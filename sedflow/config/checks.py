@@ -113,15 +113,19 @@ def _check_models(cfg) -> None:
         raise ValueError("coupling.forces: added_mass is explicit and, in a packed bed, grows an "
                          "odd-even oscillation of the fluid with either fluid drag (measured on "
                          "Case 1b); remove added_mass for a bed case")
-    # measured on Case 1d (docs/validation, "Case 1 convergence study"): over 0.5-1 s the
-    # implicit drag gives 3.1x, 2.0x, 2.1x the explicit flux at 5, 2, 1 DEM steps per
-    # exchange (hm 1.9x, 1.6x, 1.6x), converged with the interval to another answer, and
-    # at 10 steps the packed bed does not stay at rest; the explicit drag is converged
-    if c.fluid_drag == "implicit" and cfg.particles.placement.kind == "bed":
-        raise ValueError("coupling.fluid_drag: implicit does not converge to the explicit drag in a "
-                         "sheared packed bed (Case 1d: 2x its sediment flux at 2 and at 1 DEM step "
-                         "per exchange; at 10 a settled bed does not stay at rest); set "
-                         "coupling.fluid_drag: explicit for a bed case")
+    # model A with the implicit drag: on Case 1d (docs/validation, "Case 1 convergence
+    # study") 2x the explicit flux and a jittering bed at 5, 2, 1 DEM steps per exchange,
+    # and at 10 a settled bed does not stay at rest; the still-water bed check of
+    # case2a_laptop fails at 6 (0.0047 m/s). It is the grains' explicit -Vp grad p: without
+    # it, or with model B (the drag carries the pressure gradient, so it acts with each
+    # grain's current velocity), the bed is at rest at 30 (docs/validation/numerics.md,
+    # "A fluid step as large as the flow allows")
+    if c.fluid_drag == "implicit" and c.model == "A" and cfg.particles.placement.kind == "bed":
+        raise ValueError("coupling.fluid_drag: implicit with model A leaves a packed bed unstable (the "
+                         "grains' explicit pressure-gradient force against the implicit drag: the "
+                         "still-water bed check fails, and Case 1d's flux doubles); set coupling.model: "
+                         "B with forces [buoyancy, lift] (coupling.scheme: implicit_b), or "
+                         "coupling.fluid_drag: explicit")
     for i, name in enumerate(c.forces):
         if name not in forces.FORCES:
             raise ValueError(f"coupling.forces: unknown force {name[:40]!r}; "

@@ -31,6 +31,13 @@ SCHEMES = {
                       "averaging": {"weights": "trilinear", "smoothing": "diffusion",
                                     "bandwidth": [4.0, 2.0, 4.0], "sample": "adjoint", "confine": False}},
     "sedifoam": _SEDIFOAM,
+    # sedifoam_confined's averaging with the fluid's drag implicit and model B (the drag
+    # carries the pressure gradient, so it acts with each grain's current velocity over
+    # the interval): a packed bed stays at rest with the fluid stepping every 30 DEM steps,
+    # where model A's explicit drag overshoots above ~7 (2a) and its implicit one does not
+    # keep a bed at rest (docs/validation/numerics.md)
+    "implicit_b": {**_SEDIFOAM, "model": "B", "forces": ["buoyancy", "lift"], "fluid_drag": "implicit",
+                   "averaging": {**_SEDIFOAM["averaging"], "confine": True}},
     # sedifoam with its vertical smoothing kept inside the layers the grains touch: the
     # same scheme in the bed, no drag in the clear fluid above it (Case 1's scheme)
     "sedifoam_confined": {**_SEDIFOAM, "averaging": {**_SEDIFOAM["averaging"], "confine": True}},
