@@ -131,7 +131,11 @@ def test_grains_that_move_with_the_fluid_put_no_drag_on_it(fluid_drag):
 def closed_column(fluid_drag: str, nu: float, steps: int, end: float, eps_s: float = 0.2) -> dict:
     """A simple cubic lattice of solid fraction eps_s (spacing s), 6 x 20 x 6 grains in a
     box of 6 x 24 x 6 s, two clear rows below and above; cells 3 s wide and one row
-    high, the grains at the cell centres in y, so every cell's deposit is the same."""
+    high, the grains at the cell centres in y, so every cell's deposit is the same.
+    fluid_drag "implicit_b": the implicit_b scheme (model B) with the fluid 5x as seldom."""
+    keys = DEFAULT
+    if fluid_drag == "implicit_b":
+        keys, fluid_drag, steps = SCHEMES["implicit_b"], "implicit", 5 * steps
     s = (math.pi / 6 * DP ** 3 / eps_s) ** (1 / 3)
     L = [6 * s, 24 * s, 6 * s]
     return {
@@ -142,19 +146,25 @@ def closed_column(fluid_drag: str, nu: float, steps: int, end: float, eps_s: flo
                                     "spacing": s}},
         "contact": {"stiffness": 20.0, "restitution": 0.3, "friction": 0.4},
         "dem": {"timestep": "auto"},
-        "coupling": {**DEFAULT, "drag": "syamlal_obrien", "fluid_drag": fluid_drag,
+        "coupling": {**keys, "drag": "syamlal_obrien", "fluid_drag": fluid_drag,
                      "dem_steps_per_exchange": steps, "end_time": end},
         "output": {"particle_interval": 10, "progress_interval": 60},
     }
 
 
 @pytest.mark.solvers
-@pytest.mark.parametrize("fluid_drag", ["explicit", "implicit"])
-@pytest.mark.parametrize("nu, steps, end", [(1.75e-5, 4, 0.012), (1e-6, 20, 0.06)], ids=["Re_t0.3", "Re_t34"])
+@pytest.mark.parametrize("fluid_drag, nu, steps, end", [
+    ("explicit", 1.75e-5, 4, 0.012), ("implicit", 1.75e-5, 4, 0.012), ("implicit_b", 1.75e-5, 4, 0.012),
+    ("explicit", 1e-6, 20, 0.06), ("implicit", 1e-6, 20, 0.06)],
+    ids=["explicit-Re_t0.3", "implicit-Re_t0.3", "implicit_b-Re_t0.3", "explicit-Re_t34", "implicit-Re_t34"])
 def test_a_uniform_suspension_settles_at_the_hindered_velocity(tmp_path, fluid_drag, nu, steps, end):
     """The grains of the middle rows (away from the clear fluid above and the wall below),
     averaged over the last third of the run (from 9 relaxation times of the grain at
-    Re_t 0.3, 5.8 at Re_t 34), settle at the reference within 3 %."""
+    Re_t 0.3, 5.8 at Re_t 34), settle at the reference within 3 %; model B's drag
+    K_A/eps_f carries the pressure gradient that model A applies apart, so implicit_b
+    with the fluid every 20 DEM steps settles at the same velocity at Re_t 0.3 (+0.5 %).
+    At Re_t 34 it does not: +4.0 % at 20 steps, +3.7 % at 100 (a difference of model B's,
+    not of the step; docs/validation/numerics.md), so it is not asserted there."""
     from sedflow.coupling.supervisor import run_case
     from sedflow.foam import run_utility
     cfg = parse_case(closed_column(fluid_drag, nu, steps, end), f"column_{fluid_drag}")
