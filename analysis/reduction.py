@@ -27,6 +27,7 @@ import numpy as np
 import yaml
 
 from sedflow.analysis.case1 import analyse_case1
+from sedflow.config import ConfigError, load_case
 from sedflow.analysis.dune_run import transport_stage
 from sedflow.analysis.numbers import q_star
 from sedflow.analysis.transport import BED_LAWS, bed_law_q_star
@@ -57,6 +58,16 @@ def changes(case: dict, baseline: dict) -> list[str]:
             if a.get(k) != b.get(k) and not k.startswith(_IGNORED)]
 
 
+def resolved(run_dir: Path) -> dict:
+    """A run's case.yaml read through today's schema, so a key added since it ran counts
+    as its default, not as a change; as written where today's schema refuses it."""
+    path = Path(run_dir) / "case.yaml"
+    try:
+        return load_case(path).model_dump(mode="json")
+    except ConfigError:
+        return yaml.safe_load(path.read_text())
+
+
 def interface_cell(y_edges: np.ndarray, hb: float) -> float:
     """Height (m) of the fluid cell layer that holds the bed surface hb."""
     j = int(np.clip(np.searchsorted(y_edges, hb, side="right") - 1, 0, y_edges.size - 2))
@@ -84,7 +95,7 @@ def reduction_row(run_dir: Path, law: str, baseline: dict, t_start: float | None
     """One row: the run's flux against the law; `changes` against `baseline` (the case.yaml
     it is read against)."""
     run_dir = Path(run_dir)
-    c = yaml.safe_load((run_dir / "case.yaml").read_text())
+    c = resolved(run_dir)
     a = analyse_case1(run_dir, t_start)
     s = a["scalars"]
     dp, ga = s["dp"], s["Ga"]
@@ -131,7 +142,7 @@ def write_reduction(out_dir: Path, baseline_run: Path, runs: list[Path], law: st
     """The table of baseline_run and runs, each row read against the run of the table it
     differs from least (one reduction at a time)."""
     dirs = [Path(baseline_run), *map(Path, runs)]
-    cases = [yaml.safe_load((d / "case.yaml").read_text()) for d in dirs]
+    cases = [resolved(d) for d in dirs]
     rows = [reduction_row(d, law, nearest(c, cases[:max(i, 1)]) if i else c) for i, (d, c) in enumerate(zip(dirs, cases))]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
