@@ -281,6 +281,8 @@ cases:
     coupling: {end_time: 1.0}
   # the implicit_b scheme with the fluid every 30 DEM steps (issue 36), against flat2a_graded
   flat2a_implicit_b30: {extends: flat2a_graded, coupling: {scheme: implicit_b, dem_steps_per_exchange: 30}}
+  # the same scheme at the explicit run's 6 steps: what of the difference is the model's, what the step's
+  flat2a_implicit_b6: {extends: flat2a_graded, coupling: {scheme: implicit_b}}
   flat2a_carved:
     extends: flat2a_graded
     particles: {placement: {bed_shape: {kind: sinusoid, height: 0.0005, wavelength: 0.039}}}
