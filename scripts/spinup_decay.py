@@ -1,9 +1,10 @@
 """Whether a spin-up's turbulence holds: per block of its record, the driving gradient
 (the bed and wall stress), and at mid-depth of the clear fluid the rms of the streamwise
 and wall-normal velocity and the largest Reynolds shear stress -<u'v'> over the depth
-(from output/spinup_fluid.h5's plane means).
+(from output/spinup_fluid.h5's plane means; with --coupled, output/fluid.h5's, the coupled
+run's, whose layout is the same).
 
-    python scripts/spinup_decay.py RUN_DIR OUT.json [blocks]
+    python scripts/spinup_decay.py RUN_DIR OUT.json [blocks] [--coupled]
 """
 import json
 import sys
@@ -12,14 +13,14 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sedflow.coupling.layout import SPINUP_FLUID
+from sedflow.coupling.layout import FLUID, SPINUP_FLUID
 
 
-def decay(run: Path, blocks: int = 8) -> dict:
-    with h5py.File(SPINUP_FLUID.path(run)) as f:
-        t, U, UU, y = f[SPINUP_FLUID.time][:], f[SPINUP_FLUID.U][:], f[SPINUP_FLUID.UU][:], f[SPINUP_FLUID.y][:]
-        tg, G = f[SPINUP_FLUID.driving_time][:], f[SPINUP_FLUID.driving_gradient][:]
-        eps = f[SPINUP_FLUID.eps_s][:]
+def decay(run: Path, blocks: int = 8, record=SPINUP_FLUID) -> dict:
+    with h5py.File(record.path(run)) as f:
+        t, U, UU, y = f[record.time][:], f[record.U][:], f[record.UU][:], f[record.y][:]
+        tg, G = f[record.driving_time][:], f[record.driving_gradient][:]
+        eps = f[record.eps_s][:]
     # plane-mean products in the recorder's order: xx, yy, zz, xy, xz, yz
     uu, vv, uv = (UU[..., i] - U[..., a] * U[..., b] for i, a, b in ((0, 0, 0), (1, 1, 1), (3, 0, 1)))
     bed_top = y[eps[0] > 0.1].max()
@@ -36,8 +37,9 @@ def decay(run: Path, blocks: int = 8) -> dict:
 
 
 if __name__ == "__main__":
-    out = decay(Path(sys.argv[1]), *(int(a) for a in sys.argv[3:4]))
-    Path(sys.argv[2]).write_text(json.dumps(out, indent=2) + "\n")
+    args = [a for a in sys.argv[1:] if a != "--coupled"]
+    out = decay(Path(args[0]), *(int(a) for a in args[2:3]), record=FLUID if "--coupled" in sys.argv else SPINUP_FLUID)
+    Path(args[1]).write_text(json.dumps(out, indent=2) + "\n")
     for r in out["blocks"]:
         print(f"{r['t'][0]:.2f}-{r['t'][1]:.2f} s: G {r['driving_gradient']:.4f} m/s^2, u_rms {r['u_rms_mid']:.4f}, "
               f"v_rms {r['v_rms_mid']:.4f} m/s, -u'v' max {r['max_reynolds_shear']:.2e} m^2/s^2")

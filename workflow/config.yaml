@@ -10,7 +10,8 @@ convergence_study: [conv1b_explicit_n10, conv1b_explicit_n5, conv1b_explicit_n2,
                     conv1b_explicit_dt2, conv1b_explicit_ny2,
                     conv1d_explicit_n10, conv1d_explicit_n5, conv1d_explicit_n2, conv1d_explicit_n1,
                     conv1d_explicit_dt2, conv1d_explicit_ny2,
-                    conv1b_eps_f_drive, conv1b_graded, conv1b_pipelined]
+                    conv1b_eps_f_drive, conv1b_graded, conv1b_pipelined,
+                    conv1b_implicit_b_n30, conv1d_implicit_b_n30]
 # Case 2a's flat-bed reduction table (`snakemake reduction`; issue 32; catalogue flat2a_*):
 # the first is the baseline every other run is compared with, setting by setting
 reduction_study: [flat2a_ny50, flat2a_ny100, flat2a_graded, flat2a_ny50_trilinear, flat2a_kn200,
