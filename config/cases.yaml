@@ -107,7 +107,7 @@ cases:
   # the fluid every 30 DEM steps (3x the CFD step above) with the implicit_b scheme (model B,
   # the fluid's drag implicit; issue 36), against the 10-step explicit runs
   conv1b_implicit_b: {extends: _conv1b, coupling: {scheme: implicit_b},
-                      sweep: {coupling.dem_steps_per_exchange: [30]}, sweep_label: n}
+                      sweep: {coupling.dem_steps_per_exchange: [30, 10]}, sweep_label: n}
   conv1d_implicit_b: {extends: _conv1d, coupling: {scheme: implicit_b},
                       sweep: {coupling.dem_steps_per_exchange: [30]}, sweep_label: n}
   conv1b_explicit_dt2: {extends: _conv1b, coupling: {fluid_drag: explicit}, fluid: {timestep: 2.151797151168794e-05}}
