@@ -25,16 +25,16 @@ from pathlib import Path
 import h5py
 import numpy as np
 import yaml
-
 from sedflow.analysis.case1 import analyse_case1
-from sedflow.config import ConfigError, load_case
 from sedflow.analysis.dune_run import transport_stage
 from sedflow.analysis.numbers import q_star
 from sedflow.analysis.transport import BED_LAWS, bed_law_q_star
 from sedflow.analysis.windows import flux_trend
+
+from sedflow.config import ConfigError, load_case
 from sedflow.coupling.layout import FLUID
 
-__all__ = ["changes", "interface_cell", "nearest", "markdown", "reduction_row", "write_reduction"]
+__all__ = ["changes", "interface_cell", "markdown", "nearest", "reduction_row", "write_reduction"]
 
 def _flat(d: dict, prefix: str = "") -> dict:
     out = {}

@@ -23,7 +23,7 @@ import json
 import sys
 from pathlib import Path
 
-from common import TABLE_HEAD, line, liggghts_alone, settled_run, summary, table_row
+from common import line, liggghts_alone, settled_run, summary, table_head, table_row
 
 from sedflow.config import load_case
 from sedflow.coupling.supervisor import run_case
@@ -64,8 +64,7 @@ def main(catalogue: str, run_dir: str, out: str) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(base, indent=2))
     (out.parent / "rows.json").write_text(json.dumps(rows, indent=2) + "\n")
-    head = TABLE_HEAD.replace("coupler ms/exchange |", "coupler ms/exchange | wall s per simulated s | "
-                              "over the bed's default 1+1 |", 1).replace("|---|\n", "|---|---|---|\n", 1)
+    head = table_head("wall s per simulated s", "over the bed's default 1+1")
     (out.parent / "table.md").write_text(head + "\n".join(table) + "\n")
 
 

@@ -17,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-from common import TABLE_HEAD, liggghts_alone, settled_run, summary, table_row
+from common import liggghts_alone, settled_run, summary, table_head, table_row
 
 from sedflow.analysis.metrics import metric
 from sedflow.config import load_case
@@ -63,7 +63,7 @@ def main(catalogue: str, runs: str, out: str) -> None:
     m["overhead_ratio"]["pass"] = ratio <= LIMIT
     m["speedup_two_cores"]["pass"] = speedup >= SPEEDUP
     (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
-    (out / "table.md").write_text(TABLE_HEAD + "\n".join(rows) + "\n")
+    (out / "table.md").write_text(table_head() + "\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

@@ -104,13 +104,18 @@ def line(label: str, s: dict, limit: float) -> str:
             f"coupler {s['coupler_ms_per_exchange']:.2f} ms/exchange")
 
 
-TABLE_HEAD = ("| arrangement | exchanges | loop wall s | LIGGGHTS s | OpenFOAM s | fluid / DEM / coupler % | "
-              "ratio | LIGGGHTS alone s | wall / LIGGGHTS alone | coupler ms/exchange |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n")
+COLUMNS = ("arrangement", "exchanges", "loop wall s", "LIGGGHTS s", "OpenFOAM s", "fluid / DEM / coupler %",
+           "ratio", "LIGGGHTS alone s", "wall / LIGGGHTS alone", "coupler ms/exchange")
+
+
+def table_head(*extra: str) -> str:
+    """The markdown head of table_row's table, with `extra` columns after its own."""
+    cols = (*COLUMNS, *extra)
+    return "| " + " | ".join(cols) + " |\n" + "|---" * len(cols) + "|\n"
 
 
 def table_row(label: str, timing: dict, s: dict) -> str:
-    """One arrangement's row of TABLE_HEAD's table, from its timing.json and summary."""
+    """One arrangement's row of table_head's table, from its timing.json and summary."""
     sh = s["shares"]
     return (f"| {label} | {timing['exchanges']} | {timing['loop_wall_seconds']:.2f} | "
             f"{timing['dem_compute_seconds']:.2f} | {timing['fluid_compute_seconds']:.2f} | "

@@ -13,7 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sedflow.coupling.layout import FLUID, SPINUP_FLUID
+from sedflow.coupling.layout import FLUID, PAIRS, SPINUP_FLUID
 
 
 def decay(run: Path, blocks: int = 8, record=SPINUP_FLUID) -> dict:
@@ -21,8 +21,8 @@ def decay(run: Path, blocks: int = 8, record=SPINUP_FLUID) -> dict:
         t, U, UU, y = f[record.time][:], f[record.U][:], f[record.UU][:], f[record.y][:]
         tg, G = f[record.driving_time][:], f[record.driving_gradient][:]
         eps = f[record.eps_s][:]
-    # plane-mean products in the recorder's order: xx, yy, zz, xy, xz, yz
-    uu, vv, uv = (UU[..., i] - U[..., a] * U[..., b] for i, a, b in ((0, 0, 0), (1, 1, 1), (3, 0, 1)))
+    # fluctuations from the plane-mean products (columns in the order of PAIRS)
+    uu, vv, uv = (UU[..., PAIRS.index((a, b))] - U[..., a] * U[..., b] for a, b in ((0, 0), (1, 1), (0, 1)))
     bed_top = y[eps[0] > 0.1].max()
     mid = np.argmin(np.abs(y - 0.5 * (bed_top + y[-1])))
     edges = np.linspace(t[0], t[-1], blocks + 1)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sedflow.analysis.windows import flux_trend
+from sedflow.analysis.windows import flux_trend, steady_stats
 from sedflow.bed import FROZEN, read_data
 from sedflow.config import check_machine, load_case
 from sedflow.coupling.coupler import Coupler
@@ -56,9 +56,10 @@ def drive_steadiness(t, G) -> dict:
     if keep.sum() < 2:
         return {"drive_drift": None, "steady": None}
     t, G = t[keep], G[keep]
-    trend = flux_trend(t, G, t_start=t[0] + 0.5 * (t[-1] - t[0]))
-    return {"drive_mean": float(G[t >= t[0] + 0.5 * (t[-1] - t[0])].mean()),
-            "drive_drift": trend["drift"], "steady": bool(abs(trend["drift"]) <= SPINUP_DRIFT)}
+    half = t[0] + 0.5 * (t[-1] - t[0])
+    drift = flux_trend(t, G, half)["drift"]
+    return {"drive_mean": steady_stats(t, G, half)[0], "drive_drift": drift,
+            "steady": bool(abs(drift) <= SPINUP_DRIFT)}
 
 
 @dataclass
