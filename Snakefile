@@ -43,6 +43,15 @@ rule validate_dunes:
         "results/table3.md",
 
 
+rule formation:
+    # the formation runs of the scale (laptop: case2a_formation_laptop, REDUCED, 34 s, ~10 h
+    # on 2 cores): a flat bed to 1000 H/ub, continued from its kept checkpoint
+    # (docs/validation/<case>/run) where the repository has one; stop it any time (Ctrl-C:
+    # it checkpoints), keep it with `sedflow keep runs/<case> docs/validation/<case>/run`
+    input:
+        expand("results/{case}/metrics.json", case=config["formation_series"][config["scale"]]),
+
+
 rule validate_suspended:
     # Case 3 of the scale (laptop: reduced) and the clear-water LES check
     input:

@@ -26,7 +26,7 @@ from sedflow.analysis.dune_flow import reattachment
 from sedflow.analysis.dune_metrics import (crest_positions, exner, growth, lee_front_positions, line_fit,
                                            seeded_mode)
 from sedflow.analysis.dune_plots import q_criterion_figure, side_view_figure, space_time_figure
-from sedflow.analysis.dunes import analyse_dunes, bed_profile, profile_measures
+from sedflow.analysis.dunes import analyse_dunes, bed_profile, fast_speed, measures_of_frames, profile_measures
 from sedflow.analysis.metrics import is_reduced, metric
 from sedflow.analysis.numbers import (bulk_velocity, channel_scale, galileo, gravity, shields,
                                       shields_poiseuille, ug_of)
@@ -36,7 +36,7 @@ from sedflow.analysis.regime import estimated_bed_height
 from sedflow.analysis.settling import schiller_naumann_terminal_velocity
 from sedflow.analysis.transport import transport_metric
 from sedflow.analysis.windows import flux_trend, steady_mask
-from sedflow.coupling.layout import FLUID, PARTICLES
+from sedflow.coupling.layout import BED, FLUID, PARTICLES
 
 __all__ = ["MIN_TRAVEL_DP", "SEEDED_DURATION", "SEEDED_WINDOW", "dune_metrics", "reattachment_metric",
            "reductions", "refresh_from_profiles", "scales", "transport_stage", "window_start", "write_dunes"]
@@ -174,7 +174,8 @@ def reattachment_metric(flow: dict, height: float, reduced: bool) -> dict:
 
 def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
                 t_start: float | None = None) -> dict:
-    """Analyse run_dir/output/particles.h5 (every grain, the frozen ones are bed too) and
+    """Analyse run_dir/output/particles.h5 (every grain, the frozen ones are bed too; the
+    profiles from output/bed.h5 where the run wrote one, its last grains for Fig. 8) and
     the fluid snapshots; write out_dir/metrics.json, dunes.h5 and the figures."""
     import yaml
     run_dir, out_dir = Path(run_dir), Path(out_dir)
@@ -182,11 +183,21 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
     size, p, fl = c["domain"]["size"], c["particles"], c["fluid"]
     dp, shape = p["diameter"], (p.get("placement") or {}).get("bed_shape")
     u_term = schiller_naumann_terminal_velocity(dp, p["density"], fl["rho"], fl["nu"], gravity(c))
+    a = None
+    if BED.path(run_dir).exists():           # the run's own bed record: every frame since t = 0
+        with h5py.File(BED.path(run_dir)) as b:
+            t, exchange = b[BED.time][:], b[BED.exchange][:]
+            t_start = window_start(t, bool(shape)) if t_start is None else t_start
+            a = measures_of_frames(b[BED.x][:], t, b[BED.h][:], b[BED.solid][:], dp, size[0], t_start,
+                                   b[BED.q][:], b[BED.sums][:])
     with h5py.File(PARTICLES.path(run_dir)) as f:
-        t, r = f[PARTICLES.time][:], f[PARTICLES.radius][:]
-        exchange = f[PARTICLES.exchange][:] if PARTICLES.exchange in f else None
-        t_start = window_start(t, bool(shape)) if t_start is None else t_start
-        a = analyse_dunes(f[PARTICLES.x], t, r, size, dp, t_start=t_start, v=f[PARTICLES.v], u_fast=3 * u_term)
+        r = f[PARTICLES.radius][:]
+        if a is None:                        # from the grains' records
+            t = f[PARTICLES.time][:]
+            exchange = f[PARTICLES.exchange][:] if PARTICLES.exchange in f else None
+            t_start = window_start(t, bool(shape)) if t_start is None else t_start
+            a = analyse_dunes(f[PARTICLES.x], t, r, size, dp, t_start=t_start, v=f[PARTICLES.v],
+                              u_fast=fast_speed(dp, p["density"], fl["rho"], fl["nu"], gravity(c)))
         x_last, vx_last = f[PARTICLES.x][-1], f[PARTICLES.v][-1, :, 0]
     s, sel = a["scalars"], a["window"]
     total = a["vsum"][sel].sum()

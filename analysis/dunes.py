@@ -25,16 +25,23 @@ import numpy as np
 from sedflow.analysis.dune_metrics import column_of, grain_flux, migration
 from sedflow.analysis.profiles import crossing_height
 from sedflow.analysis.references import INTERFACE_SOLID_FRACTION
+from sedflow.analysis.settling import schiller_naumann_terminal_velocity
 from sedflow.analysis.windows import steady_mask
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.mesh import Grid
 
-__all__ = ["LEVEL", "LIFTED", "amplitude", "analyse_dunes", "bed_fraction", "bed_profile", "bins", "column_grid",
-           "interface", "lee_slope", "profile_measures", "shape_measures", "solid_fraction_field",
-           "solid_fraction_xy", "wavelengths"]
+__all__ = ["FAST", "LEVEL", "LIFTED", "amplitude", "analyse_dunes", "bed_fraction", "bed_profile", "bins", "column_grid",
+           "fast_speed", "frame_measures", "interface", "lee_slope", "measures_of_frames", "profile_measures", "shape_measures",
+           "solid_fraction_field", "solid_fraction_xy", "wavelengths"]
 
 LEVEL = INTERFACE_SOLID_FRACTION   # the interface: where the span-averaged eps_s falls through 0.1
 LIFTED = 2.0   # a grain whose centre is this many dp above the local interface is off the bed
+FAST = 3.0     # a grain moving faster than this many terminal velocities counts as suspended
+
+
+def fast_speed(dp: float, rho_p: float, rho_f: float, nu: float, g: float) -> float:
+    """The streamwise speed above which a grain counts as suspended (FAST u_term)."""
+    return FAST * schiller_naumann_terminal_velocity(dp, rho_p, rho_f, nu, g)
 
 
 def column_grid(lx: float, ly: float, lz: float, nx: int, ny: int) -> Grid:
@@ -159,27 +166,45 @@ def profile_measures(xc: np.ndarray, t: np.ndarray, h: np.ndarray, dp: float, lx
                         "mean_height": float(h[sel].mean())}}
 
 
+def frame_measures(x: np.ndarray, r: np.ndarray, size, dp: float, vx: np.ndarray | None = None,
+                   u_fast: float | None = None, nx: int | None = None, ny: int | None = None) -> dict:
+    """The bed of one record of grains x (n, 3) (and their u_x, vx): bin centres xc,
+    interface h(x), the bed's solid fraction; with vx the grain flux q(x) and the sums of
+    u_x over all grains, those off the bed and the fast ones (`sums`). The coupled run's
+    bed record (output/bed.h5) is these, every output.bed_interval exchanges."""
+    lx, _, lz = size
+    xc, y, eps = solid_fraction_field(x, r, size, dp, nx, ny)
+    h = interface(eps, y)
+    out = {"xc": xc, "h": h, "solid": bed_fraction(eps, y, h, dp)}
+    if vx is not None:
+        lifted = x[:, 1] > h[column_of(x, lx, xc.size)] + LIFTED * dp
+        out["q"] = grain_flux(x, vx, r, lx, lz, xc.size)
+        out["sums"] = np.array([vx.sum(), vx[lifted].sum(), vx[vx > u_fast].sum() if u_fast else np.nan])
+    return out
+
+
+def measures_of_frames(xc: np.ndarray, t: np.ndarray, h: np.ndarray, solid: np.ndarray, dp: float, lx: float,
+                       t_start: float | None = None, q: np.ndarray | None = None,
+                       sums: np.ndarray | None = None) -> dict:
+    """`profile_measures` of the records' profiles h (m, nx), with the bed's solid fraction
+    over the window and, where given, q(x, t) and the velocity sums (m, 3) as vsum,
+    vlifted, vfast."""
+    out = profile_measures(xc, t, h, dp, lx, t_start)
+    out["scalars"]["solid_fraction"] = float(np.nanmean(np.asarray(solid)[out["window"]]))
+    if q is not None:
+        out.update(q=np.asarray(q), **dict(zip(("vsum", "vlifted", "vfast"), np.asarray(sums).T)))
+    return out
+
+
 def analyse_dunes(x, t: np.ndarray, r: np.ndarray, size, dp: float, nx: int | None = None,
                   ny: int | None = None, t_start: float | None = None, v=None,
                   u_fast: float | None = None) -> dict:
     """Bed-form measures from grain records x (m, n, 3) at times t (m,) (an array or an
     h5py dataset, read a record at a time), and their velocities v where given: the
-    profiles, per-record series and scalars in SI (`profile_measures`, plus the bed's
-    solid fraction). `u_fast`: the speed above which a grain counts as suspended."""
-    lx, _, lz = size
-    h, solid, q, sums = [], [], [], []
-    for k in range(len(t)):
-        xk = np.asarray(x[k])
-        xc, y, eps = solid_fraction_field(xk, r, size, dp, nx, ny)
-        h.append(interface(eps, y))
-        solid.append(bed_fraction(eps, y, h[-1], dp))
-        if v is not None:
-            vx = np.asarray(v[k])[:, 0]
-            q.append(grain_flux(xk, vx, r, lx, lz, xc.size))
-            lifted = xk[:, 1] > h[-1][column_of(xk, lx, xc.size)] + LIFTED * dp
-            sums.append((vx.sum(), vx[lifted].sum(), vx[vx > u_fast].sum() if u_fast else np.nan))
-    out = profile_measures(xc, t, np.array(h), dp, lx, t_start)
-    out["scalars"]["solid_fraction"] = float(np.nanmean(np.array(solid)[out["window"]]))
-    if v is not None:
-        out.update(q=np.array(q), **dict(zip(("vsum", "vlifted", "vfast"), np.array(sums).T)))
-    return out
+    profiles, per-record series and scalars in SI (`measures_of_frames`). `u_fast`: the
+    speed above which a grain counts as suspended."""
+    frames = [frame_measures(np.asarray(x[k]), r, size, dp, None if v is None else np.asarray(v[k])[:, 0],
+                             u_fast, nx, ny) for k in range(len(t))]
+    column = {key: np.array([f[key] for f in frames]) for key in frames[0]}
+    return measures_of_frames(frames[0]["xc"], t, column["h"], column["solid"], dp, size[0], t_start,
+                              column.get("q"), column.get("sums"))

@@ -248,6 +248,32 @@ cases:
     coupling: {end_time: 0.3, dem_steps_per_exchange: 50, averaging: {sample: trilinear}}
     output: {particle_interval: 100, vtk_interval: 1000, checkpoint_interval: 1000}
 
+  # Case 2a's formation run (REDUCED; issue 33; `snakemake formation`): case2a_laptop's
+  # flat bed on a box one Table 3 wavelength long (78 mm = 156 dp, 7,500 grains, 44 cells
+  # of 1.77 mm), from the flat settled bed to 1000 H/ub (34 s). The implicit_b scheme with
+  # the fluid every 30 DEM steps (2.4x cheaper than the default's 6; on the flat 2a bed it
+  # carries +6 % of the default's flux and the same hm: docs/validation/numerics.md). Its
+  # bed record (h(x), q(x) every 800 exchanges = 0.1 s) and latest checkpoint are kept in
+  # docs/validation/case2a_formation_laptop/, from which any machine continues it.
+  case2a_formation_laptop:
+    extends: case2a_laptop
+    domain: {size: [0.078, 0.0384, 0.003], cells: [44, 72, 2]}
+    particles: {count: 7500, placement: {kind: bed, region: [0, 0.078, 0, 0.012, 0, 0.003]}}
+    coupling: {scheme: implicit_b, dem_steps_per_exchange: 30, end_time: 34.0}
+    output: {particle_interval: 16000, bed_interval: 800, vtk_interval: 0, checkpoint_interval: 8000}
+
+  # Which wavelengths does the formation set-up let grow? (issue 33, step 4; REDUCED) A
+  # sinusoid 0.5 dp from crest to trough carved into case2a_laptop's flat bed (39 mm box,
+  # 3,750 grains), one, two or three waves in the box (78, 39, 26 dp), the formation run's
+  # scheme; 3 s (88 H/ub) each, the seeded mode's amplitude fitted over the whole record.
+  growth2a:
+    extends: case2a_laptop
+    particles: {placement: {bed_shape: {kind: sinusoid, height: 0.00025, wavelength: 0.039}}}
+    coupling: {scheme: implicit_b, dem_steps_per_exchange: 30, end_time: 3.0}
+    output: {particle_interval: 4000, bed_interval: 400, vtk_interval: 0, checkpoint_interval: 4000}
+    sweep: {particles.placement.bed_shape.wavelength: [0.039, 0.0195, 0.013]}
+    sweep_label: lambda
+
   # ---- Case 2a flat-bed reductions (issue 32; `snakemake reduction`,
   # docs/validation/reduction/): REDUCED, never held against the paper's 2a run. Each
   # changes one thing against flat2a_ny50 (_case2a_laptop's set-up: 50 cells in y, 1.54 dp

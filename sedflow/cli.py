@@ -116,8 +116,23 @@ def _analyse(a):
 def _run(a):
     _fits_this_machine(a.run_dir)
     from sedflow.coupling.supervisor import run_case
+    if a.from_kept and a.fresh:
+        raise ConfigError("--fresh and --from-kept: give one (start over, or continue the kept run)")
+    if a.from_kept:
+        from sedflow.coupling.keep import adopt
+        k = adopt(Path(a.from_kept), Path(a.run_dir))
+        print(f"{a.run_dir}: " + (f"continuing from the kept checkpoint at exchange {k} ({a.from_kept})"
+                                  if k is not None else f"its own checkpoints are as far as {a.from_kept}'s"),
+              flush=True)
     timing = run_case(Path(a.run_dir), a.transport, a.fresh)
     print(json.dumps(timing, indent=2))
+
+
+def _keep(a):
+    from sedflow.coupling.keep import keep
+    kept = keep(Path(a.run_dir), Path(a.dest))
+    print(f"kept {a.run_dir} at exchange {kept['exchange']} (fluid t = {kept['fluid_time']} s) in {a.dest}: "
+          f"{kept['bytes'] / 1e6:.1f} MB; `sedflow run` on it (or on a copy) goes on from there")
 
 
 def _case1(a):
@@ -207,7 +222,15 @@ def main(argv=None) -> int:
     p.add_argument("--transport", choices=["library", "files"])
     p.add_argument("--fresh", action="store_true",
                    help="start over even if a checkpoint exists (default: resume from it)")
+    p.add_argument("--from-kept", metavar="DIR",
+                   help="continue from the checkpoint `sedflow keep` left in DIR where it is further "
+                        "than the run folder's own (e.g. docs/validation/<case>/run)")
     p.set_defaults(func=_run)
+    p = sub.add_parser("keep", help="copy what continues a stopped run (its latest checkpoint, the bed and fluid "
+                                    "records, not particles.h5) into DEST, for another session or machine")
+    p.add_argument("run_dir")
+    p.add_argument("dest")
+    p.set_defaults(func=_keep)
     for kind, what in (("settling", "terminal velocity vs Schiller-Naumann"),
                        ("cloud", "momentum balance, collisions, rest on the bottom"),
                        ("packed-bed", "pressure gradient through a fixed bed vs the drag law")):

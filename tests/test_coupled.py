@@ -277,6 +277,45 @@ def test_a_run_folder_rendered_for_another_setup_starts_fresh(tmp_path):
         np.testing.assert_array_equal(a[PARTICLES.x][:], b[PARTICLES.x][:])     # as if the folder were new
 
 
+def test_a_checkpoint_leaves_a_bed_run_as_it_was(tmp_path):
+    """Writing a checkpoint must not change the run. LIGGGHTS' write_restart rebuilt the
+    ghost atoms under the neighbour lists and the next interval moved a Case 1 bed's grains
+    by up to 4.0e-3 m/s; with the lists rebuilt and the force arrays put back, 9.5e-5 m/s
+    remains: the neighbour order's round-off, which flips stick and slip in a frictional
+    bed (run 0 alone gives the same)."""
+    import shutil
+    from sedflow.settle import settle
+    runs = {}
+    for every in (0, 100):
+        run = prepare(tmp_path, "case1a_smoke", f"ck{every}", coupling={"end_time": 0.0052},
+                      output={"particle_interval": 1, "checkpoint_interval": every})
+        if runs:
+            for name in ("bed.data", "bed.json"):
+                shutil.copy2(runs[0] / "dem" / name, run / "dem" / name)
+        else:
+            settle(run)
+        run_case(run)
+        runs[every] = run
+    with h5py.File(PARTICLES.path(runs[0])) as a, h5py.File(PARTICLES.path(runs[100])) as b:
+        np.testing.assert_array_equal(a[PARTICLES.v][100], b[PARTICLES.v][100])     # up to the checkpoint
+        assert np.abs(a[PARTICLES.v][101] - b[PARTICLES.v][101]).max() < 1e-3
+
+
+def test_a_fresh_run_sets_the_old_checkpoints_aside(tmp_path):
+    """`sedflow run --fresh` starts over and moves the previous run's checkpoints and
+    records aside: stopped before its own first checkpoint, it must not be resumed from
+    the old run's (it was: the old ones stayed, the newest of them `latest`)."""
+    over = dict(coupling={"end_time": 0.02}, output={"particle_interval": 10, "checkpoint_interval": 100})
+    run = prepare(tmp_path, "cloud", "run", **over)
+    run_case(run)
+    fresh = run_case(run, fresh=True)
+    assert fresh["resumed_at"] == 0 and fresh["exchanges"] == 200
+    old = list((run / "output" / "superseded").glob("*/checkpoint/k200/manifest.json"))
+    assert len(old) == 1 and (old[0].parents[2] / PARTICLES.file).exists()   # set aside, not lost
+    with h5py.File(PARTICLES.path(run)) as h5:
+        assert list(h5[PARTICLES.exchange][:]) == list(range(0, 201, 10))   # one run's records, not two
+
+
 @pytest.mark.parametrize("sample, fluid_drag", [("cell", "implicit"), ("trilinear", "implicit"),
                                                 ("cell", "explicit"), ("adjoint", "explicit")])
 def test_unsmoothed_fluid_sampling_keeps_the_momentum_books(tmp_path, sample, fluid_drag):

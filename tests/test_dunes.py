@@ -313,3 +313,30 @@ def test_snapshot_times_of_a_resumed_run(seeded, tmp_path):
     snaps = snapshot_times(vtk, np.arange(1, TIMES.size + 1), TIMES)
     assert [t for t, _ in snaps] == pytest.approx(list(TIMES))
     assert [p.name for _, p in snaps] == [f"fluid_{k:07d}.vtu" for k in range(1, TIMES.size + 1)]
+
+
+def test_a_run_s_bed_record_gives_the_analysis_of_its_grains(tmp_path):
+    """output/bed.h5, written frame by frame as the coupled run writes it (BedRecorder),
+    gives write_dunes the metrics and profiles it gets from the grains' records."""
+    from sedflow.coupling.layout import BED, PARTICLES
+    from sedflow.coupling.record import BedRecorder
+    run, _ = synthetic_run(tmp_path, "small_dune", np.linspace(0.0, 1.1, 12))
+    from_grains = write_dunes(run, tmp_path / "grains", "small_dune")
+    c = yaml.safe_load((run / "case.yaml").read_text())
+    cfg = types.SimpleNamespace(domain=types.SimpleNamespace(size=SIZE), gravity=(0.0, -9.81, 0.0),
+                                particles=types.SimpleNamespace(**{k: c["particles"][k] for k in ("diameter", "density")}),
+                                fluid=types.SimpleNamespace(**c["fluid"]))
+    with h5py.File(PARTICLES.path(run)) as f, BedRecorder(BED.path(run), 2, cfg) as rec:
+        for k in range(len(f[PARTICLES.time])):
+            rec.write(2 * k + 1, types.SimpleNamespace(time=float(f[PARTICLES.time][k]), radius=f[PARTICLES.radius][:],
+                                                        x=f[PARTICLES.x][k], v=f[PARTICLES.v][k]))  # odd: not recorded
+            rec.write(2 * k, types.SimpleNamespace(time=float(f[PARTICLES.time][k]), radius=f[PARTICLES.radius][:],
+                                                    x=f[PARTICLES.x][k], v=f[PARTICLES.v][k]))
+    with h5py.File(BED.path(run)) as b:
+        assert b[BED.h].shape == (12, round(LX / DP)) and list(b[BED.exchange][:]) == list(range(0, 24, 2))
+    assert write_dunes(run, tmp_path / "bed", "small_dune") == from_grains
+    with h5py.File(tmp_path / "grains" / "dunes.h5") as a, h5py.File(tmp_path / "bed" / "dunes.h5") as b:
+        for name in ("x", "time", "h", "qp", "h_moving_frame", "q_moving_frame"):
+            np.testing.assert_array_equal(a[name][:], b[name][:])
+    assert not BedRecorder(tmp_path / "off.h5", 0, cfg).__enter__().rows()       # interval 0: no record
+    assert not (tmp_path / "off.h5").exists()

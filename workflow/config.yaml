@@ -21,6 +21,15 @@ reduction_study: [flat2a_ny50, flat2a_ny100, flat2a_graded, flat2a_ny50_trilinea
 dune_series:
   laptop: [case2a_laptop, case2b_laptop, case2a_seeded_laptop, case2a_seeded_small_laptop, case2b_seeded_laptop]
   paper: [case2a, case2b, case2a_seeded, case2b_seeded]
+# the dune formation runs from a flat bed to 1000 H/ub (target `formation`; issue 33): the
+# laptop one is REDUCED and takes ~10 h on 2 cores, so it is its own target, continued over
+# sessions from its kept checkpoint (kept_runs); validate_all reads its committed results
+formation_series:
+  laptop: [case2a_formation_laptop]
+  paper: [case2a, case2b]
+# where a run kept in the repository lives (`sedflow keep RUN DIR`); a coupled run continues
+# from there where it has got further than the local run folder (`sedflow run --from-kept`)
+kept_runs: docs/validation/{case}/run
 # Case 3 and the clear-water LES check of each scale (targets validate_suspended)
 suspended_series:
   laptop: [case3_laptop]

@@ -196,6 +196,9 @@ def _check_fits(cfg) -> None:
         _check_bed_shape(cfg)
     if pl.kind == "bed":
         _check_bed_fits(cfg)
+    elif cfg.output.bed_interval:
+        raise ValueError(f"output.bed_interval: a bed record needs a bed (particles.placement.kind is "
+                         f"{pl.kind!r}); set it to 0 or settle a bed (kind: bed)")
     if pl.kind == "lattice" and pl.spacing < d:
         raise ValueError(f"particles.placement.spacing: {pl.spacing:g} m is below the diameter "
                          f"{d:g} m: the lattice grains would overlap")

@@ -307,6 +307,9 @@ class Coupling(_Strict):
 
 class Output(_Strict):
     particle_interval: int = Field(1, ge=1, description="exchanges between particle records")
+    bed_interval: int = Field(0, ge=0, description="exchanges between bed records (output/bed.h5: the interface "
+                              "h(x), the grain flux q(x), the velocity sums) and fluid.h5's plane means "
+                              "(0: none, and fluid.h5 every particle_interval)")
     vtk_interval: int = Field(0, ge=0, description="exchanges between VTK particle snapshots (0: none)")
     checkpoint_interval: int = Field(0, ge=0, description="exchanges between checkpoints (0: none)")
     progress_interval: float = Field(5.0, gt=0, description="wall seconds between progress lines")

@@ -121,10 +121,20 @@ class Checkpoint:
         tmp = self.folder / f"k{k}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir()
+        # write_restart wraps atoms into the box and rebuilds the ghost atoms, but not the
+        # neighbour lists that index them: the next `run N pre no` would pair wrong atoms
+        # (measured on a Case 1 bed: 4e-3 m/s in the next interval). `run 0` rebuilds
+        # them (and recomputes the forces); the force arrays of the last step, which the
+        # next advance's first half-kick uses, are then put back, as a resume puts them
+        # back. What remains is the neighbour order's round-off (1e-4 m/s in a frictional
+        # bed, where it flips stick and slip; 0 in a dilute cloud).
+        arrays = dem.force_arrays()
         dem.command(f"write_restart {tmp / 'dem.restart'}")
+        dem.command("run 0 post no")
+        if arrays is not None:
+            dem.restore_force_arrays(arrays)
         meta = {"k": k, "fluid_time": fluid_time, "dem_step": int(dem.state().step), "records": records,
                 **coupler.books.saved()}
-        arrays = dem.force_arrays()          # what the next advance's first half-kick uses
         kept = {f"fields_{name}": np.asarray(getattr(pending, name))
                 for name in pending.SAVED} if pending is not None else {}
         np.savez(tmp / "state.npz", eps_s=coupler.eps_s, meta=json.dumps(meta), **coupler.last.saved(),

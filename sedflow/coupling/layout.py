@@ -9,6 +9,15 @@ particles.h5
     momentum/fluid, momentum/particles  one row per exchange: the coupling force (N) each
                                         side received (their sum is zero up to round-off)
 
+bed.h5 (where output.bed_interval > 0: the bed as the dune analysis sees it)
+    x                                   once: the analysis' bin centres in x (1 dp bins)
+    exchange, time                      one row per record
+    h, q                                one row per record, (nx,) each: the interface
+                                        height and the grain flux (m^2/s) per bin
+    solid                               one row per record: the bed's solid fraction
+    sums                                one row per record, (3,): the sums of u_x over all
+                                        grains, those off the bed, the fast ones
+
 fluid.h5 (and spinup_fluid.h5, the spin-up's, in the same layout)
     y_edges, y                          the cell layers in y: bounds and centres
     time                                one row per record
@@ -25,7 +34,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FLUID", "OUTPUT", "PAIRS", "PARTICLES", "SPINUP_FLUID", "Records"]
+__all__ = ["BED", "FLUID", "OUTPUT", "PAIRS", "PARTICLES", "SPINUP_FLUID", "Records"]
 
 OUTPUT = "output"                                            # the records' folder in a run folder
 PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))    # the columns of UU: xx yy zz xy xz yz
@@ -51,6 +60,7 @@ class Records:
 
 PARTICLES = Records("particles.h5", "ids type radius exchange time x v f_drag f_explicit",
                     momentum_fluid="momentum/fluid", momentum_particles="momentum/particles")
+BED = Records("bed.h5", "x exchange time h q solid sums")
 FLUID = Records("fluid.h5", "y y_edges time eps_s Ux U UU drag_x",
                 driving_time="driving/time", driving_gradient="driving/gradient")
 SPINUP_FLUID = Records("spinup_fluid.h5", **FLUID.datasets)

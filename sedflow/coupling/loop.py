@@ -39,9 +39,9 @@ from sedflow.coupling.dem import DEMError, make_transport, transport_class
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.failure import report
 from sedflow.coupling.fluid import FluidSolver, set_start_time
-from sedflow.coupling.layout import FLUID, OUTPUT, PARTICLES
+from sedflow.coupling.layout import BED, FLUID, OUTPUT, PARTICLES
 from sedflow.coupling.mesh import CouplingFields, Grid
-from sedflow.coupling.record import FluidRecorder, Recorder, VtkWriter
+from sedflow.coupling.record import BedRecorder, FluidRecorder, Recorder, VtkWriter
 from sedflow.coupling.storage import ensure_room, explain, quiet_storage_faults, short_of_space
 from sedflow.coupling.supervisor import STOP_FILE, Heartbeat
 from sedflow.foam import run_utility
@@ -237,7 +237,7 @@ class Cadence:
 
     def __init__(self, cfg, heartbeat: Heartbeat, dem, fluid, coupler, ckpt, records, k0: int):
         self.cfg, self.dem, self.fluid, self.coupler, self.ckpt = cfg, dem, fluid, coupler, ckpt
-        self.rec, self.frec, self.vtk = records
+        self.rec, self.frec, self.brec, self.vtk = records
         self.k0, self.n = k0, cfg.n_exchanges
         self.limits = AdaptiveTimeout(cfg.coupling.timeout)
         self.heartbeat = heartbeat
@@ -248,6 +248,7 @@ class Cadence:
         eps_s = self.coupler.eps_s
         self.rec.write(k, x.p, x.forces, x.balance if k else (np.zeros(3), np.zeros(3)))
         self.frec.write(k, x.p.time, eps_s, x.flow, x.fields)
+        self.brec.write(k, x.p)
         self.vtk.write(k, x.p, x.flow, eps_s)
 
     def after(self, k: int, x: Exchange, lap: PartClock) -> None:
@@ -265,7 +266,7 @@ class Cadence:
         self.heartbeat.beat(self.cfg.coupling.timeout + 60, force=True)
         ensure_room(self.ckpt.folder.parent.parent, self.ckpt.folder)
         fluid_time = self.fluid.checkpoint(x.flow.drive)
-        self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows()}, x.pending)
+        self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows(), **self.brec.rows()}, x.pending)
 
     def pace(self, k: int, x: Exchange, lap: PartClock) -> None:
         """The timeouts, the heartbeat and the progress line after exchange k."""
@@ -278,9 +279,15 @@ class Cadence:
 
 def _resume_point(cfg, run_dir: Path, fresh: bool):
     """(checkpoint, its contents or None): the newest intact checkpoint (a damaged one is
-    passed over, saying so); one of another setup is moved aside."""
+    passed over, saying so); one of another setup, or any where `fresh`, is moved aside
+    (else a fresh run stopped before its first checkpoint would resume the old run's)."""
     ckpt = Checkpoint(run_dir / OUTPUT / "checkpoint", setup=setup_fingerprint(run_dir), fluid=run_dir / "fluid")
-    if fresh or not ckpt.choose(say=lambda line: print(f"[{cfg.name}] {line}", flush=True)):
+    if fresh:
+        if ckpt.found():
+            moved = supersede(run_dir)
+            print(f"[{cfg.name}] --fresh: the previous run's checkpoints and output are in {moved}", flush=True)
+        return ckpt, None
+    if not ckpt.choose(say=lambda line: print(f"[{cfg.name}] {line}", flush=True)):
         return ckpt, None
     if not ckpt.of_this_setup():
         moved = supersede(run_dir)
@@ -321,8 +328,11 @@ def couple(run_dir: Path, transport: str, fresh: bool = False, transport_args: d
         grid = Grid.from_cells(fluid.centres, fluid.volumes, np.zeros(3), np.array(cfg.domain.size),
                                cfg.domain.periodic)
         coupler = Coupler(cfg, grid, dem.log_path)
-        frec = stack.enter_context(FluidRecorder(out / FLUID.file, cfg.output.particle_interval, grid, rows))
-        records = (rec, frec, VtkWriter(out / "vtk", cfg.output.vtk_interval, grid))
+        # the fluid's plane means go with the bed record where there is one (a few kB each)
+        every = cfg.output.bed_interval or cfg.output.particle_interval
+        frec = stack.enter_context(FluidRecorder(out / FLUID.file, every, grid, rows))
+        brec = stack.enter_context(BedRecorder(BED.path(run_dir), cfg.output.bed_interval, cfg, rows))
+        records = (rec, frec, brec, VtkWriter(out / "vtk", cfg.output.vtk_interval, grid))
         p = dem.state()
         order = EXCHANGES[cfg.coupling.order]
         if resume:

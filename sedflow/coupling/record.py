@@ -7,9 +7,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sedflow.coupling.layout import FLUID, PAIRS, PARTICLES
+from sedflow.coupling.layout import BED, FLUID, PAIRS, PARTICLES
 
-__all__ = ["FluidRecorder", "Recorder", "VtkWriter"]
+__all__ = ["BedRecorder", "FluidRecorder", "Recorder", "VtkWriter"]
 
 
 class Recorder:
@@ -135,6 +135,43 @@ class FluidRecorder(Recorder):
                 # implicit drag with the new U plus the explicit part
                 sink = fields.Ksl * (flow.U[:, 0] - fields.Us[:, 0]) - fields.Fexp[:, 0]
                 self._append(FLUID.drag_x, [self._avg(sink)])
+
+
+class BedRecorder(Recorder):
+    """bed.h5: the bed as the dune analysis sees it (analysis/dunes.py `frame_measures`:
+    h(x), q(x), the solid fraction, the velocity sums) every `interval` exchanges; nothing
+    where interval is 0. A few kB a record where particles.h5 takes 0.7 MB: a long run
+    keeps its bed's history at a fine interval and its grains at a coarse one, and a run
+    folder copied elsewhere without particles.h5 still carries it (`sedflow keep`)."""
+
+    def __init__(self, path: Path, interval: int, cfg, resume_rows: dict | None = None):
+        super().__init__(path, interval, resume_rows)
+        p, f = cfg.particles, cfg.fluid
+        self.size, self.dp = cfg.domain.size, p.diameter
+        from sedflow.analysis.dunes import fast_speed    # the analysis' own definitions
+        from sedflow.analysis.numbers import gravity
+        self.u_fast = fast_speed(p.diameter, p.density, f.rho, f.nu, gravity(cfg))
+
+    def __enter__(self):
+        return super().__enter__() if self.interval else self
+
+    def rows(self) -> dict:
+        return super().rows() if self.interval else {}
+
+    def __exit__(self, failed, *exc):
+        if self.interval:
+            super().__exit__(failed, *exc)
+
+    def write(self, k: int, p) -> None:
+        if not self.interval or k % self.interval:
+            return
+        from sedflow.analysis.dunes import frame_measures
+        m = frame_measures(p.x, p.radius, self.size, self.dp, p.v[:, 0], self.u_fast)
+        self._once(BED.x, lambda: {BED.x: m["xc"]})
+        self.h5.attrs.update(dp=self.dp, Lx=self.size[0], u_fast=self.u_fast)
+        for name, value in ((BED.exchange, k), (BED.time, p.time), (BED.h, m["h"]), (BED.q, m["q"]),
+                            (BED.solid, m["solid"]), (BED.sums, m["sums"])):
+            self._append(name, [value])
 
 
 class VtkWriter:

@@ -28,7 +28,7 @@ from sedflow.coupling.failure import ENV as failure_env, die_with_parent, reserv
 from sedflow.coupling.fluid import remove_exchange_dir
 from sedflow.coupling.storage import StorageError, short_of_space
 
-__all__ = ["run_case", "check_ranks", "Heartbeat", "RunStopped", "StopOnRequest", "EXIT_STOPPED"]
+__all__ = ["run_case", "check_ranks", "lock_run", "Heartbeat", "RunStopped", "StopOnRequest", "EXIT_STOPPED"]
 
 
 class Heartbeat:
@@ -148,7 +148,7 @@ def _child_setup() -> None:
         signal.signal(sig, signal.SIG_IGN)
 
 
-def _lock(path: Path):
+def lock_run(path: Path):
     """An exclusive lock on the run folder, held by whoever has the returned file open."""
     fh = open(path, "a+")
     try:
@@ -188,7 +188,7 @@ def run_case(run_dir: Path, transport: str | None = None, fresh: bool = False) -
     check_machine(cfg)
     out = run_dir / "output"
     out.mkdir(exist_ok=True)
-    lock = _lock(out / "run.lock")              # before anything of a live run is touched
+    lock = lock_run(out / "run.lock")              # before anything of a live run is touched
     failure = out / "failure.json"
     failure.unlink(missing_ok=True)
     reserve_file(failure)           # room for the child's report when the disk fills

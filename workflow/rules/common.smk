@@ -56,6 +56,11 @@ def analysis_outputs(name):
     return [f"results/{{case}}/{f}" for f in kind.outputs]
 
 
+def kept_run(case):
+    """Where a case's kept run folder lives in the repository (config `kept_runs`)."""
+    return config["kept_runs"].format(case=case)
+
+
 def couple_input(wc):
     """The coupled run starts from the mesh's initial flow, or from the spin-up's; at a
     scale with `bed_check` on, a bed case first passes `sedflow bed-check`."""

@@ -100,5 +100,9 @@ rule couple:
         mpi=lambda wc: "mpirun" if ranks(wc) > 1 else "",   # the executor's MPI jobs need 2+ tasks
     log:
         "runs/{case}/couple.log",
+    params:
+        # a run kept in the repository (`sedflow keep`: a formation run spanning sessions)
+        # continues from there where it has got further than this machine's run folder
+        kept=lambda wc: f"--from-kept {kept_run(wc.case)}" if os.path.isdir(kept_run(wc.case)) else "",
     shell:
-        "sedflow run runs/{wildcards.case} 2>&1 | tee {log}; exit ${{PIPESTATUS[0]}}"
+        "sedflow run runs/{wildcards.case} {params.kept} 2>&1 | tee {log}; exit ${{PIPESTATUS[0]}}"
