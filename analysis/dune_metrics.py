@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 __all__ = ["N_BLOCKS", "column_of", "crest_positions", "displacement", "exner", "exner_ratio", "frame_mean",
-           "grain_flux", "growth", "lee_front_positions", "line_fit", "migration", "parabola_peak", "peak_shift",
+           "grain_flux", "growth", "lee_front_positions", "line_fit", "migration", "mode_rates", "parabola_peak", "peak_shift",
            "seeded_mode"]
 
 N_BLOCKS = 4
@@ -129,6 +129,20 @@ def seeded_mode(hp: np.ndarray, lx: float, wavelength: float) -> dict:
     mode = np.fft.rfft(hp, axis=1)[:, n] * 2 / hp.shape[1]
     position = -np.unwrap(np.angle(mode)) * wavelength / (2 * np.pi)
     return {"amplitude": np.abs(mode), "displacement": position - position[0]}
+
+
+def mode_rates(hp: np.ndarray, t: np.ndarray, lx: float, h_over_ub: float, shortest: float) -> list[dict]:
+    """Each Fourier mode n of profiles hp (m, nx) down to the wavelength `shortest`: its
+    wavelength Lx/n, amplitude 2 |h_n| at the first and last record, and growth rate
+    d ln(2 |h_n|) / dt in ub/H with its uncertainty (`growth`). From a flat bed the modes
+    start at the bed's noise; a linear instability grows some of them exponentially."""
+    modes = np.abs(np.fft.rfft(hp, axis=1)) * 2 / hp.shape[1]
+    out = []
+    for n in range(1, min(modes.shape[1] - 1, int(lx / shortest)) + 1):
+        g = growth(modes[:, n], t, h_over_ub)
+        out.append({"n": n, "wavelength": lx / n, "rate": g["rate"], "uncertainty": g["uncertainty"],
+                    "amplitude_first": float(modes[0, n]), "amplitude_last": float(modes[-1, n])})
+    return out
 
 
 def growth(amplitudes: np.ndarray, t: np.ndarray, h_over_ub: float) -> dict:

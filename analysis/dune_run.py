@@ -24,7 +24,7 @@ import numpy as np
 
 from sedflow.analysis.dune_flow import reattachment
 from sedflow.analysis.dune_metrics import (crest_positions, exner, growth, lee_front_positions, line_fit,
-                                           seeded_mode)
+                                           mode_rates, seeded_mode)
 from sedflow.analysis.dune_plots import q_criterion_figure, side_view_figure, space_time_figure
 from sedflow.analysis.dunes import analyse_dunes, bed_profile, fast_speed, measures_of_frames, profile_measures
 from sedflow.analysis.metrics import is_reduced, metric
@@ -143,6 +143,18 @@ def dune_metrics(a: dict, s: dict, kind: str, reduced: bool, shape: dict | None 
                                 last=float(a["lee"][-1]), report_only=True if kind == "small_dune" else reduced,
                                 reference_source="the angle of repose (~30 deg for friction-0.4 spheres; the seeded lee)"),
     }
+    if not shape:   # from a flat bed: which wavelengths grow (down to 4 dp: 4 bins of the profile)
+        modes = mode_rates(a["h"][sel] - a["h"][sel].mean(axis=1, keepdims=True), t, lx, s["H"] / ub, 4 * dp)
+        fast = max(modes, key=lambda mo: mo["rate"])
+        m["fastest_mode_growth_rate"] = metric(
+            fast["rate"], 0.0, 2 * fast["uncertainty"], "ub/H", absolute=True, report_only=True,
+            uncertainty=fast["uncertainty"], wavelength_dp=fast["wavelength"] / dp,
+            amplitude_first_dp=fast["amplitude_first"] / dp, amplitude_last_dp=fast["amplitude_last"] / dp,
+            growing=[mo["wavelength"] / dp for mo in modes if mo["rate"] > 2 * mo["uncertainty"]],
+            modes=[{k: (v / dp if k.startswith(("wavelength", "amplitude")) else v) for k, v in mo.items()}
+                   for mo in modes],
+            comparison="a mode grows where its rate exceeds 2 uncertainties",
+            reference_source="no published rate; Table 3: a 156 dp dune forms in ~1000 H/ub")
     ex = None
     if "q" in a:
         ex = exner(a["h"][sel], a["q"][sel], a["x"], mig["displacement"], lx, mig["speed"], mig["uncertainty"],

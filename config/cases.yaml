@@ -265,11 +265,11 @@ cases:
   # Which wavelengths does the formation set-up let grow? (issue 33, step 4; REDUCED) A
   # sinusoid 0.5 dp from crest to trough carved into case2a_laptop's flat bed (39 mm box,
   # 3,750 grains), one, two or three waves in the box (78, 39, 26 dp), the formation run's
-  # scheme; 3 s (88 H/ub) each, the seeded mode's amplitude fitted over the whole record.
+  # scheme; 2 s (59 H/ub) each, the seeded mode's amplitude fitted over the whole record.
   growth2a:
     extends: case2a_laptop
     particles: {placement: {bed_shape: {kind: sinusoid, height: 0.00025, wavelength: 0.039}}}
-    coupling: {scheme: implicit_b, dem_steps_per_exchange: 30, end_time: 3.0}
+    coupling: {scheme: implicit_b, dem_steps_per_exchange: 30, end_time: 2.0}
     output: {particle_interval: 4000, bed_interval: 400, vtk_interval: 0, checkpoint_interval: 4000}
     sweep: {particles.placement.bed_shape.wavelength: [0.039, 0.0195, 0.013]}
     sweep_label: lambda

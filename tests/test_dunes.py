@@ -340,3 +340,19 @@ def test_a_run_s_bed_record_gives_the_analysis_of_its_grains(tmp_path):
             np.testing.assert_array_equal(a[name][:], b[name][:])
     assert not BedRecorder(tmp_path / "off.h5", 0, cfg).__enter__().rows()       # interval 0: no record
     assert not (tmp_path / "off.h5").exists()
+
+
+def test_mode_rates_of_a_growing_and_a_decaying_mode_by_hand():
+    """h' = 0.2 dp e^(0.5 t) cos(4 pi x / L) + 0.1 dp e^(-1 t) sin(6 pi x / L): modes 2 and 3
+    at rates 0.5 and -1 per second, times H/ub = 0.1 s: 0.05 and -0.1 ub/H; their
+    amplitudes at the first and last record; mode 1 absent."""
+    x = (np.arange(40) + 0.5) * LX / 40
+    t = np.linspace(0.0, 2.0, 21)
+    hp = (0.2 * DP * np.exp(0.5 * t)[:, None] * np.cos(4 * np.pi * x / LX)[None, :]
+          + 0.1 * DP * np.exp(-t)[:, None] * np.sin(6 * np.pi * x / LX)[None, :])
+    modes = dm.mode_rates(hp, t, LX, 0.1, 4 * DP)
+    assert [mo["n"] for mo in modes] == list(range(1, 11)) and modes[1]["wavelength"] == pytest.approx(LX / 2)
+    assert modes[1]["rate"] == pytest.approx(0.05, rel=1e-9) and modes[2]["rate"] == pytest.approx(-0.1, rel=1e-9)
+    assert modes[1]["amplitude_first"] == pytest.approx(0.2 * DP, rel=1e-9)
+    assert modes[2]["amplitude_last"] == pytest.approx(0.1 * DP * np.exp(-2.0), rel=1e-9)
+    assert modes[0]["amplitude_first"] < 1e-12 * DP
