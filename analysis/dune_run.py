@@ -111,6 +111,7 @@ def dune_metrics(a: dict, s: dict, kind: str, reduced: bool, shape: dict | None 
         mode_mig = {"seeded_mode_speed": fit["slope"] / ub, "seeded_mode_uncertainty": fit["uncertainty"] / ub,
                     "seeded_mode_travel_dp": float(mode["displacement"][-1] / dp)}
         mode_growth = {"seeded_mode_rate": mg["rate"], "seeded_mode_uncertainty": mg["uncertainty"],
+                       "seeded_mode_wavelength_dp": shape["wavelength"] / dp,
                        "seeded_mode_amplitude_first_dp": float(mode["amplitude"][0] / dp),
                        "seeded_mode_amplitude_last_dp": float(mode["amplitude"][-1] / dp)}
     m = {

@@ -274,6 +274,16 @@ cases:
     sweep: {particles.placement.bed_shape.wavelength: [0.039, 0.0195, 0.013]}
     sweep_label: lambda
 
+  # Case 2b's flat bed with an LES that keeps its turbulence (issue 32, REDUCED): on
+  # case2b_laptop's mesh the spin-up's turbulence decays (docs/validation/case2b_laptop/
+  # spinup_decay.json: its 6 mm span is ~100 wall units, its 2.6 x 1.5 mm cells 47 x 27).
+  # Here the span is 16 dp (8 mm) and the cells 1.3 x 0.42 x 1.0 mm, on a box one Table 3
+  # wavelength long (78 mm), the bed as deep (20,000 grains): 19,200 cells against 9,600.
+  case2b_span16_laptop:
+    extends: case2b_laptop
+    domain: {size: [0.078, 0.0167, 0.008], cells: [60, 40, 8]}
+    particles: {count: 20000, placement: {kind: bed, region: [0, 0.078, 0, 0.010, 0, 0.008]}}
+
   # ---- Case 2a flat-bed reductions (issue 32; `snakemake reduction`,
   # docs/validation/reduction/): REDUCED, never held against the paper's 2a run. Each
   # changes one thing against flat2a_ny50 (_case2a_laptop's set-up: 50 cells in y, 1.54 dp
