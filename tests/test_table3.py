@@ -1,5 +1,5 @@
 """Table 3 side by side (analysis/table3.py): the paper's numbers as data, the seeded runs
-labelled seeded (and reduced), the formation runs listed apart."""
+labelled seeded (and reduced), then the formation runs labelled with how far they got."""
 import json
 
 from sedflow.analysis import table3
@@ -29,18 +29,24 @@ def test_paper_numbers_with_their_source():
     assert table3.paper_value("vortex_dune", "migration", "experiment") == 0.02
 
 
-def test_seeded_runs_in_the_table_formation_runs_apart(tmp_path):
+def test_seeded_runs_first_then_the_formation_runs_with_how_far_they_got(tmp_path):
     result(tmp_path, "case2a_seeded_laptop", "seeded", True)
-    result(tmp_path, "case2a_laptop", "formation", True)
+    result(tmp_path, "case2a_formation_laptop", "formation", True)
     rows = table3.table3_rows(tmp_path)
-    assert {r["case"] for r in rows} == {"case2a_seeded_laptop (seeded, reduced)"} and len(rows) == 3
+    assert [r["case"] for r in rows] == ["case2a_seeded_laptop (seeded, reduced)"] * 3 + \
+        ["case2a_formation_laptop (formation, reduced, 1.2 s of 10 s)"] * 3
     speed = next(r for r in rows if r["quantity"] == "migration speed (ub)")
     assert (speed["sedflow"], speed["paper CFD-DEM"], speed["DNS"], speed["experiment"]) == \
         ("0.0051 ± 0.0004", "0.004", "0.011", "0.0024-0.01")
+    heights = [r["sedflow"] for r in rows if r["quantity"] == "dune height (dp)"]
+    assert heights[0].endswith("seeded 2, settled 1.8") and "seeded" not in heights[1]
+    assert [r["sedflow"] for r in rows if r["quantity"] == "wavelength (dp)"][1] == "156 (the bed's dominant mode)"
     more = {r["quantity"]: r["sedflow"] for r in table3.morphodynamic_rows(tmp_path)}
     assert more["Exner ratio c(1-n)H_d/Δq"] == "1.1 ± 0.2" and more["reattachment (dune heights)"] == "not measured"
+    assert {r["case"] for r in table3.morphodynamic_rows(tmp_path)} == {"case2a_seeded_laptop (seeded, reduced)"}
     assert main(["table3", str(tmp_path), str(tmp_path / "table3.md")]) == 0
     md = (tmp_path / "table3.md").read_text()
     assert "| case2a_seeded_laptop (seeded, reduced) | dune height (dp) | 1.9 crest to trough" in md
-    assert "Formation runs (from a flat bed), not in the table: case2a_laptop (formation, reduced" in md
-    assert "case2a_laptop (seeded" not in md and "formation" not in md.split("Formation runs")[0].split("| case |")[1]
+    assert "| case2a_formation_laptop (formation, reduced, 1.2 s of 10 s) | wavelength (dp) |" in md
+    assert "Formation runs (from a flat bed; in the table after the seeded ones)" in md
+    assert "case2a_formation_laptop (1.2 s of 10 s)" in md
