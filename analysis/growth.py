@@ -6,22 +6,30 @@ amplitude at the window's first and last record and its migration speed.
     python -m sedflow.analysis.growth OUT_DIR RESULT_DIR ...
 
 writes OUT_DIR/table.md and OUT_DIR/growth.json. A mode grows (or decays) where its rate
-is more than two uncertainties from zero; otherwise it is "steady within the noise".
+is more than two uncertainties from zero, or where its amplitude changed twofold over the
+window; otherwise it is "steady within the noise".
 """
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
 __all__ = ["growth_rows", "main", "verdict"]
 
 
-def verdict(rate: float, uncertainty: float) -> str:
+def verdict(rate: float, uncertainty: float, first: float = 1.0, last: float = 1.0) -> str:
+    """From the fit of ln A (two uncertainties), else from the amplitude's first and last
+    values where it changed twofold (a mode gone into the bed's noise fits badly)."""
     if rate > 2 * uncertainty:
         return "grows"
     if rate < -2 * uncertainty:
         return "decays"
+    if last < 0.5 * first:
+        return "decays into the bed's noise (the fit of ln A is noisy)"
+    if last > 2 * first:
+        return "grows (the fit of ln A is noisy)"
     return "steady within the noise"
 
 
@@ -31,13 +39,18 @@ def growth_rows(result_dirs) -> list[dict]:
     for d in map(Path, result_dirs):
         m = json.loads((d / "metrics.json").read_text())
         g, mig = m["amplitude_growth_rate"], m["migration_speed_over_ub"]
+        (t0, t1), h_over_ub = m["crest_travel_dp"]["window"], g["value"] / g["per_second"]
+        a0, a1 = g["seeded_mode_amplitude_first_dp"], g["seeded_mode_amplitude_last_dp"]
         rows.append({"run": d.name, "wavelength_dp": g["seeded_mode_wavelength_dp"],
+                     # a mode that decays into the bed's noise leaves the fit of ln A noisy; the
+                     # ratio of its first and last amplitude says how far it went
+                     "rate_first_last": math.log(a1 / a0) / (t1 - t0) * h_over_ub,
                      "rate": g["seeded_mode_rate"], "uncertainty": g["seeded_mode_uncertainty"],
                      "amplitude_first_dp": g["seeded_mode_amplitude_first_dp"],
                      "amplitude_last_dp": g["seeded_mode_amplitude_last_dp"],
                      "speed_over_ub": mig["seeded_mode_speed"], "speed_uncertainty": mig["seeded_mode_uncertainty"],
                      "window": m["crest_travel_dp"]["window"],
-                     "verdict": verdict(g["seeded_mode_rate"], g["seeded_mode_uncertainty"])})
+                     "verdict": verdict(g["seeded_mode_rate"], g["seeded_mode_uncertainty"], a0, a1)})
     return sorted(rows, key=lambda r: -r["wavelength_dp"])
 
 
@@ -46,11 +59,11 @@ def main(out: str, *result_dirs: str) -> None:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "growth.json").write_text(json.dumps(rows, indent=2) + "\n")
-    lines = ["| run | wavelength / dp | seeded mode's growth rate (ub/H) | amplitude first → last (dp) | "
-             "mode speed / ub | window (s) | |", "|---|---|---|---|---|---|---|"]
+    lines = ["| run | wavelength / dp | seeded mode's growth rate (ub/H), fit of ln A | from the first and last A | "
+             "amplitude first → last (dp) | mode speed / ub | window (s) | |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['run']} | {r['wavelength_dp']:.0f} | {r['rate']:+.4f} ± {r['uncertainty']:.4f} | "
-                     f"{r['amplitude_first_dp']:.3f} → {r['amplitude_last_dp']:.3f} | "
+                     f"{r['rate_first_last']:+.4f} | {r['amplitude_first_dp']:.3f} → {r['amplitude_last_dp']:.3f} | "
                      f"{r['speed_over_ub']:.4f} ± {r['speed_uncertainty']:.4f} | "
                      f"{r['window'][0]:.2f}–{r['window'][1]:.2f} | {r['verdict']} |")
     (out / "table.md").write_text("\n".join(lines) + "\n")

@@ -27,6 +27,11 @@ dune_series:
 formation_series:
   laptop: [case2a_formation_laptop]
   paper: [case2a, case2b]
+# the long runs each scale's validate_all reports from their committed results
+# (docs/validation/<case>/) instead of running them
+committed_runs:
+  laptop: [case2a_formation_laptop]
+  paper: []
 # where a run kept in the repository lives (`sedflow keep RUN DIR`); a coupled run continues
 # from there where it has got further than the local run folder (`sedflow run --from-kept`)
 kept_runs: docs/validation/{case}/run

@@ -161,6 +161,27 @@ def extra_cases():
     return config["validate_all_extra"][config["scale"]]
 
 
+def committed_cases():
+    """Long runs the scale's validate_all reports from their committed results
+    (docs/validation/<case>/) instead of running them (config `committed_runs`)."""
+    return config.get("committed_runs", {}).get(config["scale"], [])
+
+
+rule committed_results:
+    # a long run's committed analysis (the formation run: ~10 h over several sessions, its
+    # own target `formation`) copied into results/<case>/ for the report and Table 3; the
+    # marker committed.json is the declared output, so `formation` still runs the case
+    message:
+        "[{wildcards.case}] its committed results (docs/validation/{wildcards.case}/), not rerun here"
+    input:
+        "docs/validation/{case}/metrics.json",
+    output:
+        "results/{case}/committed.json",
+    shell:
+        "cp docs/validation/{wildcards.case}/*.json docs/validation/{wildcards.case}/*.h5 "
+        "docs/validation/{wildcards.case}/*.png results/{wildcards.case}/ && cp {input} {output}"
+
+
 def convergence_inputs(wc):
     """The study's metrics, less the runs that failed (the table shows their error): a
     treatment that is unstable at an interval is a row of the study, not its end."""
@@ -220,6 +241,7 @@ rule table3:
         "[table3] Table 3 side by side"
     input:
         expand("results/{case}/metrics.json", case=dune_series()),
+        expand("results/{case}/committed.json", case=committed_cases()),
     output:
         "results/table3.md",
     shell:
@@ -231,7 +253,8 @@ def report_inputs(wc):
     extra = ["results/regime_map/regime.json"] if wc.name == "report" else []
     # the run's record: the coupled run's timing, or the spin-up's for the LES check (no coupled run)
     runs = [f"runs/{c}/output/{'spinup' if c == 'les_check' else 'timing'}.json" for c in cases]
-    return [f"results/{c}/metrics.json" for c in cases] + runs + extra
+    committed = [f"results/{c}/committed.json" for c in committed_cases()] if wc.name == "report" else []
+    return [f"results/{c}/metrics.json" for c in cases] + runs + extra + committed
 
 
 rule report:
