@@ -25,7 +25,8 @@ import math
 import numpy as np
 
 __all__ = ["N_BLOCKS", "column_of", "crest_positions", "displacement", "exner", "exner_ratio", "frame_mean",
-           "grain_flux", "growth", "lee_front_positions", "line_fit", "migration", "mode_rates", "parabola_peak", "peak_shift",
+           "grain_flux", "growth", "lee_front_positions", "line_fit", "migration", "mode_rates", "parabola_peak",
+           "peak_shift",
            "seeded_mode"]
 
 N_BLOCKS = 4

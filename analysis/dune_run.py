@@ -26,7 +26,7 @@ from sedflow.analysis.dune_flow import reattachment
 from sedflow.analysis.dune_metrics import (crest_positions, exner, growth, lee_front_positions, line_fit,
                                            mode_rates, seeded_mode)
 from sedflow.analysis.dune_plots import q_criterion_figure, side_view_figure, space_time_figure
-from sedflow.analysis.dunes import analyse_dunes, bed_profile, fast_speed, measures_of_frames, profile_measures
+from sedflow.analysis.dunes import FAST, analyse_dunes, bed_profile, measures_of_frames, profile_measures
 from sedflow.analysis.metrics import is_reduced, metric
 from sedflow.analysis.numbers import (bulk_velocity, channel_scale, galileo, gravity, shields,
                                       shields_poiseuille, ug_of)
@@ -145,7 +145,8 @@ def dune_metrics(a: dict, s: dict, kind: str, reduced: bool, shape: dict | None 
                                 reference_source="the angle of repose (~30 deg for friction-0.4 spheres; the seeded lee)"),
     }
     if not shape:   # from a flat bed: which wavelengths grow (down to 4 dp: 4 bins of the profile)
-        modes = mode_rates(a["h"][sel] - a["h"][sel].mean(axis=1, keepdims=True), t, lx, s["H"] / ub, 4 * dp)
+        hp = a["h"][sel] - a["h"][sel].mean(axis=1, keepdims=True)
+        modes = mode_rates(hp, t, lx, s["H"] / ub, 4 * dp)
         fast = max(modes, key=lambda mo: mo["rate"])
         m["fastest_mode_growth_rate"] = metric(
             fast["rate"], 0.0, 2 * fast["uncertainty"], "ub/H", absolute=True, report_only=True,
@@ -210,7 +211,7 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
             exchange = f[PARTICLES.exchange][:] if PARTICLES.exchange in f else None
             t_start = window_start(t, bool(shape)) if t_start is None else t_start
             a = analyse_dunes(f[PARTICLES.x], t, r, size, dp, t_start=t_start, v=f[PARTICLES.v],
-                              u_fast=fast_speed(dp, p["density"], fl["rho"], fl["nu"], gravity(c)))
+                              u_fast=FAST * u_term)
         x_last, vx_last = f[PARTICLES.x][-1], f[PARTICLES.v][-1, :, 0]
     s, sel = a["scalars"], a["window"]
     total = a["vsum"][sel].sum()

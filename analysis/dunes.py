@@ -30,9 +30,9 @@ from sedflow.analysis.windows import steady_mask
 from sedflow.coupling.averaging import Averaging
 from sedflow.coupling.mesh import Grid
 
-__all__ = ["FAST", "LEVEL", "LIFTED", "amplitude", "analyse_dunes", "bed_fraction", "bed_profile", "bins", "column_grid",
-           "fast_speed", "frame_measures", "interface", "lee_slope", "measures_of_frames", "profile_measures", "shape_measures",
-           "solid_fraction_field", "solid_fraction_xy", "wavelengths"]
+__all__ = ["FAST", "LEVEL", "LIFTED", "amplitude", "analyse_dunes", "bed_fraction", "bed_profile", "bins",
+           "column_grid", "fast_speed", "frame_measures", "interface", "lee_slope", "measures_of_frames",
+           "profile_measures", "shape_measures", "solid_fraction_field", "solid_fraction_xy", "wavelengths"]
 
 LEVEL = INTERFACE_SOLID_FRACTION   # the interface: where the span-averaged eps_s falls through 0.1
 LIFTED = 2.0   # a grain whose centre is this many dp above the local interface is off the bed

@@ -9,10 +9,10 @@ spin-up's). The grains' record particles.h5 is left out (0.7 MB a record at 7,50
 the bed record holds the bed's history): a run continued from DEST starts a new one at
 its checkpoint. `sedflow run DEST` (or a copy of it) goes on exactly where RUN's
 checkpoint was (tests/test_resume_elsewhere.py); `sedflow run RUN --from-kept DEST` takes
-DEST's checkpoint into a run folder rendered on another machine (`adopt`). A live run is not kept (its records
-are being written): keep it once it has stopped (SIGTERM to its `sedflow run`, which checkpoints first, or its end). DEST
-is written beside itself and renamed into place, so an interrupted keep leaves the
-previous one whole.
+DEST's checkpoint into a run folder rendered on another machine (`adopt`). A live run is
+not kept (its records are being written): keep it once it has stopped (SIGTERM to its
+`sedflow run`, which checkpoints first, or its end). DEST is written beside itself and
+renamed into place, so an interrupted keep leaves the previous one whole.
 """
 from __future__ import annotations
 

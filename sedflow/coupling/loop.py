@@ -266,7 +266,8 @@ class Cadence:
         self.heartbeat.beat(self.cfg.coupling.timeout + 60, force=True)
         ensure_room(self.ckpt.folder.parent.parent, self.ckpt.folder)
         fluid_time = self.fluid.checkpoint(x.flow.drive)
-        self.ckpt.save(k, fluid_time, self.dem, self.coupler, {**self.rec.rows(), **self.frec.rows(), **self.brec.rows()}, x.pending)
+        rows = {**self.rec.rows(), **self.frec.rows(), **self.brec.rows()}
+        self.ckpt.save(k, fluid_time, self.dem, self.coupler, rows, x.pending)
 
     def pace(self, k: int, x: Exchange, lap: PartClock) -> None:
         """The timeouts, the heartbeat and the progress line after exchange k."""

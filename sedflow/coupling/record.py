@@ -148,8 +148,9 @@ class BedRecorder(Recorder):
         super().__init__(path, interval, resume_rows)
         p, f = cfg.particles, cfg.fluid
         self.size, self.dp = cfg.domain.size, p.diameter
-        from sedflow.analysis.dunes import fast_speed    # the analysis' own definitions
+        from sedflow.analysis.dunes import fast_speed, frame_measures    # the analysis' own definitions
         from sedflow.analysis.numbers import gravity
+        self.measure = frame_measures
         self.u_fast = fast_speed(p.diameter, p.density, f.rho, f.nu, gravity(cfg))
 
     def __enter__(self):
@@ -165,10 +166,10 @@ class BedRecorder(Recorder):
     def write(self, k: int, p) -> None:
         if not self.interval or k % self.interval:
             return
-        from sedflow.analysis.dunes import frame_measures
-        m = frame_measures(p.x, p.radius, self.size, self.dp, p.v[:, 0], self.u_fast)
+        m = self.measure(p.x, p.radius, self.size, self.dp, p.v[:, 0], self.u_fast)
+        if not self._static:
+            self.h5.attrs.update(dp=self.dp, Lx=self.size[0], u_fast=self.u_fast)
         self._once(BED.x, lambda: {BED.x: m["xc"]})
-        self.h5.attrs.update(dp=self.dp, Lx=self.size[0], u_fast=self.u_fast)
         for name, value in ((BED.exchange, k), (BED.time, p.time), (BED.h, m["h"]), (BED.q, m["q"]),
                             (BED.solid, m["solid"]), (BED.sums, m["sums"])):
             self._append(name, [value])
