@@ -104,10 +104,11 @@ def main(out: str, case: str, growth_json: str, formation_dir: str, *seeded_dirs
     for r in _modes_of_seeded(growth):
         sources.append((r["run"], json.loads((by_run[r["run"]] / "metrics.json").read_text()), [r]))
     fm = form["fastest_mode_growth_rate"]["modes"][:4]
+    # the flat bed's modes start in its own noise, whose amplitude halves or doubles by
+    # chance: their verdict is the fit's alone (the twofold rule is for seeded modes)
     sources.append((Path(formation_dir).name, form, [
         {"run": Path(formation_dir).name, "wavelength_dp": m["wavelength"], "rate": m["rate"],
-         "uncertainty": m["uncertainty"], "verdict": verdict(m["rate"], m["uncertainty"],
-                                                             m["amplitude_first"], m["amplitude_last"]),
+         "uncertainty": m["uncertainty"], "verdict": verdict(m["rate"], m["uncertainty"]),
          **({"speed": m["speed"], "speed_uncertainty": m["speed_uncertainty"]} if "speed" in m else {})}
         for m in fm]))
     head = ["| run | wavelength / dp | measured growth rate (ub/H) | | theory at l = 0 (ub/H) | neutral at l (dp) | "

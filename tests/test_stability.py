@@ -1,9 +1,14 @@
 """The viscous-bedload linear stability (analysis/stability.py) against hand values."""
+import json
 import math
+from pathlib import Path
 
 import pytest
 
+from sedflow.analysis import stability
 from sedflow.analysis.stability import dispersion, neutral_length, stress_response
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_the_lower_layer_stress_leads_the_crest_by_thirty_degrees():
@@ -29,3 +34,15 @@ def test_a_mode_is_neutral_at_its_neutral_saturation_length():
     assert abs(complex(dispersion(k, 1e-6, 0.6, 80.0, 1.8e-5, l_sat=l_c)).real) < 1e-12
     assert complex(dispersion(k, 1e-6, 0.6, 80.0, 1.8e-5, l_sat=1.1 * l_c)).real < 0     # longer l: decays
     assert complex(dispersion(k, 1e-6, 0.6, 80.0, 1.8e-5, l_sat=0.9 * l_c)).real > 0
+
+
+def test_the_flat_beds_modes_are_judged_by_their_fit_alone(tmp_path):
+    """The formation run's modes start in the bed's noise: a chance halving of one of them
+    is not a decay (the committed records, rerun into tmp_path)."""
+    from sedflow.analysis.growth import verdict
+    docs = ROOT / "docs" / "validation"
+    stability.main(str(tmp_path), "case2a_formation_laptop", str(docs / "growth2a" / "growth.json"),
+                   str(docs / "case2a_formation_laptop"), *map(str, sorted((docs / "growth2a").glob("growth2a_lambda*"))))
+    rows = [r for r in json.loads((tmp_path / "theory.json").read_text()) if r["run"] == "case2a_formation_laptop"]
+    assert len(rows) == 4
+    assert all(r["verdict"] == verdict(r["rate"], r["uncertainty"]) for r in rows)
