@@ -44,7 +44,7 @@ rule validate_dunes:
 
 
 rule formation:
-    # the formation runs of the scale (laptop: case2a_formation_laptop, REDUCED, 34 s, ~10 h
+    # the formation runs of the scale (laptop: case2a_formation_laptop, REDUCED, 40 s = 1000 H/ub, ~10 h
     # on 2 cores): a flat bed to 1000 H/ub, continued from its kept checkpoint
     # (docs/validation/<case>/run) where the repository has one; stop it any time with
     # SIGTERM (it checkpoints), keep it with `sedflow keep runs/<case> docs/validation/<case>/run`

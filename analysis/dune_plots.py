@@ -6,7 +6,10 @@
   form reads; grains drawn at their true size in data units (ellipses under the
   exaggeration), coloured by u_x; the eps_s = 0.1 interface on top;
 - Fig. 9: Q-criterion iso-surfaces of a fluid snapshot and the bed surface (eps_s = 0.3),
-  rendered off-screen with pyvista.
+  rendered off-screen with pyvista;
+- the growth record: the bed's amplitude (sqrt2 rms h' and crest to trough), the Fourier
+  modes of the box's longest wavelengths (log scale: an instability is a straight line)
+  and the flux q*, each against t ub/H from the record's start.
 Each `*_plot` returns the matplotlib figure (tests read its axes); `*_figure` saves it.
 """
 from __future__ import annotations
@@ -16,8 +19,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-__all__ = ["crest_track", "q_criterion_figure", "side_view_figure", "side_view_plot", "space_time_figure",
-           "space_time_plot"]
+__all__ = ["crest_track", "growth_record_figure", "growth_record_plot", "q_criterion_figure",
+           "side_view_figure", "side_view_plot", "space_time_figure", "space_time_plot"]
 
 
 def _plt():
@@ -63,6 +66,37 @@ def space_time_figure(h5_path: Path, out_png: Path) -> Path:
     with h5py.File(h5_path) as f:
         x, t, h, a = f["x"][:], f["time"][:], f["h"][:], dict(f.attrs)
     fig = space_time_plot(x, t, h, float(a["dp"]), float(a["Lx"]), a.get("t_start"), a.get("ub"))
+    return save(fig, Path(out_png).parent, Path(out_png).stem)
+
+
+def growth_record_plot(t, h, qp, dp: float, lx: float, h_over_ub: float, ug: float, modes: int = 4):
+    """The bed's growth from the record's start: amplitude, the `modes` longest Fourier
+    modes (2 |h_n|, as dune_metrics.mode_rates) and q* = qp / (ug dp), over t ub/H."""
+    plt = _plt()
+    hp = h - h.mean(axis=1, keepdims=True)
+    tau = t / h_over_ub
+    coeffs = np.abs(np.fft.rfft(hp, axis=1)) * 2 / hp.shape[1]
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(6, 7), sharex=True)
+    a1.plot(tau, np.sqrt(2) * hp.std(axis=1) / dp, label=r"$\sqrt{2}$ rms $h'$")
+    a1.plot(tau, (hp.max(axis=1) - hp.min(axis=1)) / dp, label="crest to trough")
+    a1.set(ylabel=r"height / $d_p$", ylim=(0, None))
+    a1.legend(fontsize=7)
+    for n in range(1, min(modes, coeffs.shape[1] - 1) + 1):
+        a2.semilogy(tau, np.maximum(coeffs[:, n], 1e-12) / dp, lw=0.9, label=f"{lx / n / dp:.0f} $d_p$")
+    a2.set(ylabel=r"mode amplitude $2|\hat h_n|/d_p$")
+    a2.legend(fontsize=7, ncol=modes)
+    a3.plot(tau, qp / (ug * dp), lw=0.9)
+    a3.set(xlabel=r"$t\,u_b/H$", ylabel=r"$q^* = q_p/(u_g d_p)$", ylim=(0, None))
+    fig.tight_layout()
+    return fig
+
+
+def growth_record_figure(h5_path: Path, out_png: Path) -> Path:
+    """The growth record from a dunes.h5 (its H, ub, ug, dp and Lx)."""
+    from sedflow.analysis.figures import save
+    with h5py.File(h5_path) as f:
+        t, h, qp, a = f["time"][:], f["h"][:], f["qp"][:], dict(f.attrs)
+    fig = growth_record_plot(t, h, qp, float(a["dp"]), float(a["Lx"]), float(a["H"]) / float(a["ub"]), float(a["ug"]))
     return save(fig, Path(out_png).parent, Path(out_png).stem)
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from sedflow.analysis.dune_flow import reattachment
 from sedflow.analysis.dune_metrics import (crest_positions, exner, growth, lee_front_positions, line_fit,
                                            mode_rates, seeded_mode)
-from sedflow.analysis.dune_plots import q_criterion_figure, side_view_figure, space_time_figure
+from sedflow.analysis.dune_plots import growth_record_figure, q_criterion_figure, side_view_figure, space_time_figure
 from sedflow.analysis.dunes import FAST, analyse_dunes, bed_profile, measures_of_frames, profile_measures
 from sedflow.analysis.metrics import is_reduced, metric
 from sedflow.analysis.numbers import (bulk_velocity, channel_scale, galileo, gravity, shields,
@@ -254,6 +254,7 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
             f.attrs[k] = v
     (out_dir / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
     space_time_figure(out_dir / "dunes.h5", out_dir / "fig7_space_time.png")
+    growth_record_figure(out_dir / "dunes.h5", out_dir / "growth_record.png")
     xc, h_last = bed_profile(x_last, r, size, dp)
     side_view_figure(x_last, vx_last, r, xc, h_last, dp, size[0], float(t[-1]), out_dir / "fig8_side_view.png",
                      s["wavelength_spectrum"])

@@ -250,7 +250,9 @@ cases:
 
   # Case 2a's formation run (REDUCED; issue 33; `snakemake formation`): case2a_laptop's
   # flat bed on a box one Table 3 wavelength long (78 mm = 156 dp, 7,500 grains, 44 cells
-  # of 1.77 mm), from the flat settled bed to 1000 H/ub (34 s). The implicit_b scheme with
+  # of 1.77 mm), from the flat settled bed to 1000 H/ub of its own flow: 40 s at its
+  # measured H = hf/2 = 17.3 mm and ub = 0.437 m/s (H/ub 0.0395 s; the paper's 2a, H 16.0 mm
+  # and ub 0.47 m/s at the same Re_bulk 840, takes 34 s). The implicit_b scheme with
   # the fluid every 30 DEM steps (2.4x cheaper than the default's 6; on the flat 2a bed it
   # carries +6 % of the default's flux and the same hm: docs/validation/numerics.md). Its
   # bed record (h(x), q(x) every 800 exchanges = 0.1 s) and latest checkpoint are kept in
@@ -259,7 +261,7 @@ cases:
     extends: case2a_laptop
     domain: {size: [0.078, 0.0384, 0.003], cells: [44, 72, 2]}
     particles: {count: 7500, placement: {kind: bed, region: [0, 0.078, 0, 0.012, 0, 0.003]}}
-    coupling: {scheme: implicit_b, dem_steps_per_exchange: 30, end_time: 34.0}
+    coupling: {scheme: implicit_b, dem_steps_per_exchange: 30, end_time: 40.0}
     output: {particle_interval: 16000, bed_interval: 800, vtk_interval: 0, checkpoint_interval: 8000}
 
   # Which wavelengths does the formation set-up let grow? (issue 33, step 4; REDUCED) A

@@ -195,6 +195,27 @@ def test_space_time_plot_draws_the_measured_migration_line():
     assert xl[0] * DP == pytest.approx(LX / 4, abs=LX / 64)
 
 
+def test_growth_record_plot_by_hand():
+    """A mode of the box's length growing as e^(s t) over a fixed half-box mode: the plot's
+    lines are the amplitudes and the flux computed by hand."""
+    from sedflow.analysis.dune_plots import growth_record_plot
+    t = np.linspace(0.0, 2.0, 21)
+    x = (np.arange(64) + 0.5) * LX / 64
+    a1 = 0.1 * DP * np.exp(0.5 * t)                                 # the 40 dp mode grows
+    h = 6 * DP + a1[:, None] * np.sin(2 * np.pi * x / LX)[None, :] + 0.2 * DP * np.cos(4 * np.pi * x / LX)[None, :]
+    qp = np.full(t.size, 3e-7)
+    fig = growth_record_plot(t, h, qp, DP, LX, h_over_ub=0.04, ug=0.1, modes=2)
+    amp, modes, flux = fig.axes
+    tau, rms = (np.asarray(a) for a in amp.get_lines()[0].get_data())
+    assert tau == pytest.approx(t / 0.04)
+    assert rms == pytest.approx(np.sqrt(a1 ** 2 + (0.2 * DP) ** 2) / DP, rel=1e-9)   # sqrt2 rms of two modes
+    m1, m2 = (np.asarray(line.get_data()[1]) for line in modes.get_lines())
+    assert m1 == pytest.approx(a1 / DP, rel=1e-9) and m2 == pytest.approx(0.2, rel=1e-9)
+    assert [tx.get_text() for tx in modes.get_legend().get_texts()] == ["40 $d_p$", "20 $d_p$"]
+    assert modes.get_yscale() == "log"
+    assert np.asarray(flux.get_lines()[0].get_data()[1]) == pytest.approx(3e-7 / (0.1 * DP))
+
+
 def test_side_view_plot_shows_one_wavelength_zoomed_and_exaggerated():
     from sedflow.analysis.dune_plots import side_view_plot
     x, v = records(moving(dune(LX, H, crest=LX / 2), 6 * DP, H, 0.0), [0.0], SIZE, RADIUS_06,

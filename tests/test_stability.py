@@ -41,8 +41,9 @@ def test_the_flat_beds_modes_are_judged_by_their_fit_alone(tmp_path):
     is not a decay (the committed records, rerun into tmp_path)."""
     from sedflow.analysis.growth import verdict
     docs = ROOT / "docs" / "validation"
+    seeded = sorted((docs / "growth2a").glob("growth2a_lambda*"))
     stability.main(str(tmp_path), "case2a_formation_laptop", str(docs / "growth2a" / "growth.json"),
-                   str(docs / "case2a_formation_laptop"), *map(str, sorted((docs / "growth2a").glob("growth2a_lambda*"))))
+                   str(docs / "case2a_formation_laptop"), *map(str, seeded))
     rows = [r for r in json.loads((tmp_path / "theory.json").read_text()) if r["run"] == "case2a_formation_laptop"]
     assert len(rows) == 4
     assert all(r["verdict"] == verdict(r["rate"], r["uncertainty"]) for r in rows)
