@@ -239,8 +239,10 @@ def write_dunes(run_dir: Path, out_dir: Path, kind: str, reduced: bool = False,
         m["reattachment_over_height"] = reattachment_metric(flow, ex["height"], bool(why))
     m["hf_over_dp"] = metric(s["hf"] / dp, (size[1] - estimated_bed_height(c)) / dp, 0.1, "-", report_only=True,
                              reference_source="estimated from the grain count at solid fraction 0.6 (regime map)")
+    # the time in the run's own flow units (formation takes ~1000 H/ub): its H and ub, not the paper's
     m["simulated_time"] = metric(float(t[-1]), duration, 0.01, "s", start="seeded" if shape else "formation",
-                                 kind=kind, reduced=bool(why), reductions=why)
+                                 kind=kind, reduced=bool(why), reductions=why, H_over_ub=s["H"] / s["ub"],
+                                 in_H_over_ub=float(t[-1]) * s["ub"] / s["H"])
     s.update(exner_ratio=ex["ratio"], growth_rate=m["amplitude_growth_rate"]["value"])
     out_dir.mkdir(parents=True, exist_ok=True)
     with h5py.File(out_dir / "dunes.h5", "w") as f:

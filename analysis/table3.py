@@ -81,7 +81,8 @@ def table3_rows(results_dir: Path) -> list[dict]:
                 "wavelength": f"{_fmt(m['wavelength_over_dp']['value'], 3)} "
                               + ("(seeded: the box)" if seeded else "(the bed's dominant mode)"),
                 "migration": _pm(m.get("migration_speed_over_ub"))}
-        label = c["label"] if seeded else f"{c['label']}, {t['value']:.3g} s of {t['reference']:g} s"
+        label = c["label"] if seeded else f"{c['label']}, {t['value']:.3g} s of {t['reference']:g} s" + (
+            f" = {t['in_H_over_ub']:.0f} H/ub of its flow" if "in_H_over_ub" in t else "")
         for q, name in QUANTITIES.items():
             rows.append({"case": f"{c['name']} ({label})", "quantity": name, "sedflow": ours[q],
                          **{col: _fmt(PAPER[c["kind"]][q][col]) for col in COLUMNS}})

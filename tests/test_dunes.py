@@ -158,7 +158,11 @@ def test_a_small_dune_run_has_no_reattachment_and_a_closed_channel_scale(tmp_pat
     m = write_dunes(run, tmp_path / "res", "small_dune")
     with h5py.File(tmp_path / "res" / "dunes.h5") as f:
         assert f.attrs["H"] == pytest.approx((LY - f.attrs["mean_height"]) / 2, rel=1e-12)
+        h_over_ub = f.attrs["H"] / f.attrs["ub"]
     assert "reattachment_over_height" not in m and m["migration_speed_over_ub"]["reference"] == 0.004
+    # the run's time in its own flow's units, H/ub of its channel
+    t = m["simulated_time"]
+    assert t["H_over_ub"] == pytest.approx(h_over_ub) and t["in_H_over_ub"] == pytest.approx(1.1 / h_over_ub)
 
 
 def test_reattachment_length_by_hand():
