@@ -99,7 +99,7 @@ def _settle(a):
 def _spinup(a):
     _fits_this_machine(a.run_dir)
     from sedflow.coupling.spinup import spin_up
-    print(json.dumps(spin_up(Path(a.run_dir)), indent=2))
+    print(json.dumps(spin_up(Path(a.run_dir), a.fresh), indent=2))
 
 
 def _flow(a):
@@ -218,8 +218,10 @@ def main(argv=None) -> int:
     p = sub.add_parser("mesh", help="build the OpenFOAM mesh (blockMesh) and the initial flow")
     p.add_argument("run_dir")
     p.set_defaults(func=_mesh)
-    p = sub.add_parser("spinup", help="flow over the frozen settled bed for fluid.spinup s (the run's fluid/0)")
+    p = sub.add_parser("spinup", help="flow over the frozen settled bed for fluid.spinup s (the run's fluid/0); "
+                       "resumes from its checkpoint")
     p.add_argument("run_dir")
+    p.add_argument("--fresh", action="store_true", help="start from fluid/0, dropping the spin-up's checkpoint")
     p.set_defaults(func=_spinup)
     p = sub.add_parser("run", help="run the coupled simulation")
     p.add_argument("run_dir")

@@ -153,3 +153,68 @@ def test_a_run_chained_over_three_jobs_ends_as_the_run_made_in_one(tmp_path):
     assert code == 0 and len(stops) >= 1 and stops == sorted(stops), (stops, err[-2000:])
     print(f"{len(stops) + 1} jobs of {job:.1f} s, attempt {attempt + 1}")
     assert_continues(run, whole, stops)
+
+
+def spinup_records(run) -> dict:
+    """The spin-up's record (output/spinup_fluid.h5) and its final fields (fluid/0)."""
+    import foamlib
+    from sedflow.coupling.layout import SPINUP_FLUID
+    out = {}
+    with h5py.File(SPINUP_FLUID.path(run)) as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    for name in ("U", "p"):
+        out[f"0/{name}"] = np.asarray(foamlib.FoamFieldFile(run / "fluid" / "0" / name).internal_field)
+    return out
+
+
+@pytest.mark.solvers
+def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_go(tmp_path):
+    """`sedflow spinup` asked to stop (SIGTERM, as a job's end sends it) after its first
+    checkpoint: it writes one at the next exchange and exits 75, leaving fluid/0 as it was;
+    run again, it takes the very steps of the spin-up made in one go (the fluid's old
+    times, the deposit and the driving gradient are in the checkpoint): its record and
+    final fields are bitwise those (the times to 1e-9 of their value: OpenFOAM restarts
+    its clock from the time folder's name, of 10 digits), and the checkpoint is gone once it has ended."""
+    import shutil
+    from test_coupled import prepare
+    from sedflow.settle import settle
+    over = dict(fluid={"initial": "rest", "spinup": 0.03, "spinup_max": 0.03}, coupling={"end_time": 0.001},
+                output={"checkpoint_interval": 100})
+    whole = prepare(tmp_path, "case1a_smoke", "whole", **over)
+    settle(whole)
+    run = tmp_path / "stopped"
+    shutil.copytree(whole, run, symlinks=True)          # the same settled bed
+    spin = [sys.executable, "-m", "sedflow.cli", "spinup"]
+    done = subprocess.run([*spin, str(whole)], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    initial = (run / "fluid" / "0" / "U").read_bytes()
+    first = subprocess.Popen([*spin, str(run)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    latest = run / "output" / "spinup_checkpoint" / "latest"
+    for _ in range(6000):
+        if latest.exists() or first.poll() is not None:
+            break
+        time.sleep(0.01)
+    first.send_signal(__import__("signal").SIGTERM)
+    out, err = first.communicate(timeout=600)
+    assert first.returncode == EXIT_STOPPED, err[-3000:]
+    from sedflow.config import load_case
+    n = int(np.ceil(0.03 / load_case(run / "case.yaml").exchange_interval - 1e-9))
+    m = re.search(rf"spin-up stopped at exchange (\d+) of {n} .* on SIGTERM, its checkpoint written", err)
+    assert m, err[-3000:]
+    k = int(m.group(1))
+    assert 100 < k < n and os.readlink(latest) == f"k{k}"
+    assert (run / "fluid" / "0" / "U").read_bytes() == initial and not (run / "output" / "spinup.json").exists()
+    again = subprocess.run([*spin, str(run)], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert f"resuming from its checkpoint at exchange {k}" in again.stdout
+    info = json.loads((run / "output" / "spinup.json").read_text())
+    assert info["resumed_at"] == k and info["exchanges"] == n
+    a, b = spinup_records(whole), spinup_records(run)
+    assert a.keys() == b.keys() and len(a) > 4
+    for name in a:      # OpenFOAM's clock restarts from the folder's name (timePrecision 10 digits)
+        if name.endswith("time"):
+            np.testing.assert_allclose(b[name], a[name], rtol=1e-9, atol=0, err_msg=name)
+        else:
+            np.testing.assert_array_equal(b[name], a[name], err_msg=name)
+    assert not (run / "output" / "spinup_checkpoint").exists()
+    assert [p.name for p in (run / "fluid").iterdir() if p.name.replace(".", "").isdigit()] == ["0"]

@@ -6,6 +6,7 @@ the forces of the interval that follows, the momentum books, the number of rows 
 record, LIGGGHTS' force and torque arrays, which a restart file lacks, and in a pipelined
 run the fields already deposited for the fluid's next step) and
 manifest.json (exchange, DEM step, OpenFOAM time, the files, their sizes and sha256).
+A spin-up's checkpoint (`save_state`) is the same folder without the grains.
 OpenFOAM's fields of that time are its own time folder, written on request, with the
 driving pressure gradient meanVelocityForce had (uniform/momentumSourceProperties, which
 it reads when it starts there: without it a resumed run restarts the gradient from 0). The folder
@@ -69,17 +70,17 @@ def _fsync(path: Path) -> None:
 ADDED_SETTINGS = {("fluid", "les_model"): "kEqn", ("fluid", "precursor"): None}
 
 
-def setup_fingerprint(run_dir: Path) -> str:
+def setup_fingerprint(run_dir: Path, extendable=()) -> str:
     """sha256 of what a resumed run must share with its checkpoint: case.yaml without
     coupling.end_time and output (a run may be extended, its records thinned), nor the
     name of its coupling scheme (the keys it set are there, and they are the physics),
-    nor the later settings of ADDED_SETTINGS at their defaults, and the settled bed
-    dem/bed.data."""
+    nor the later settings of ADDED_SETTINGS at their defaults, nor the (section, key)
+    settings `extendable` (the spin-up's durations), and the settled bed dem/bed.data."""
     run_dir = Path(run_dir)
     case = yaml.safe_load((run_dir / "case.yaml").read_text())
     case.pop("output", None)
-    for key in ("end_time", "scheme"):
-        case.get("coupling", {}).pop(key, None)
+    for section, key in (("coupling", "end_time"), ("coupling", "scheme"), *extendable):
+        case.get(section, {}).pop(key, None)
     for (section, key), default in ADDED_SETTINGS.items():
         if case.get(section, {}).get(key, default) == default:
             case.get(section, {}).pop(key, None)
@@ -126,11 +127,7 @@ class Checkpoint:
     def save(self, k: int, fluid_time: float, dem, coupler, records: dict, pending=None) -> None:
         """pending: the fields deposited for the fluid's next step, when the loop has
         them already (the pipelined one), kept as fields_*."""
-        self.folder.mkdir(parents=True, exist_ok=True)
-        final = self.folder / f"k{k}"
-        tmp = self.folder / f"k{k}.tmp"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir()
+        tmp = self._begin(k)
         # write_restart wraps atoms into the box and rebuilds the ghost atoms, but not the
         # neighbour lists that index them: the next `run N pre no` would pair wrong atoms
         # (measured on a Case 1 bed: 4e-3 m/s in the next interval). `run 0` rebuilds
@@ -149,10 +146,33 @@ class Checkpoint:
                 for name in pending.SAVED} if pending is not None else {}
         np.savez(tmp / "state.npz", eps_s=coupler.eps_s, meta=json.dumps(meta), **coupler.last.saved(),
                  **({} if arrays is None else {f"dem_{k}": v for k, v in arrays.items()}), **kept)
+        self._commit(tmp, meta)
+
+    def save_state(self, k: int, fluid_time: float, meta: dict, **arrays) -> None:
+        """A checkpoint of the fluid alone (the spin-up's): OpenFOAM's fields of
+        fluid_time, written already, and state.npz with `meta` and `arrays`; load()
+        returns them as a coupled checkpoint's."""
+        tmp = self._begin(k)
+        meta = {"k": k, "fluid_time": fluid_time, **meta}
+        np.savez(tmp / "state.npz", meta=json.dumps(meta), **arrays)
+        self._commit(tmp, meta)
+
+    def _begin(self, k: int) -> Path:
+        """The empty folder checkpoint k is written in before it is complete."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        tmp = self.folder / f"k{k}.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir()
+        return tmp
+
+    def _commit(self, tmp: Path, meta: dict) -> None:
+        """Make the written folder tmp checkpoint meta["k"]: flushed to the disk with its
+        manifest, renamed into place, `latest` pointed at it, the oldest pruned."""
+        final = self.folder / f"k{meta['k']}"
         files = sorted(tmp.iterdir())
-        for f in files + self._fluid_files(fluid_time):
+        for f in files + self._fluid_files(meta["fluid_time"]):
             _fsync(f)
-        manifest = {**{x: meta[x] for x in ("k", "dem_step", "fluid_time")},
+        manifest = {**{x: meta[x] for x in ("k", "dem_step", "fluid_time") if x in meta},
                     "files": {f.name: f.stat().st_size for f in files},
                     "sha256": {f.name: _sha256(f) for f in files}, "setup": self.setup}
         with open(tmp / "manifest.json", "w") as fh:

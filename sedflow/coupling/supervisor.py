@@ -28,7 +28,8 @@ from sedflow.coupling.failure import ENV as failure_env, die_with_parent, reserv
 from sedflow.coupling.fluid import remove_exchange_dir
 from sedflow.coupling.storage import StorageError, short_of_space
 
-__all__ = ["run_case", "check_ranks", "lock_run", "Heartbeat", "RunStopped", "StopOnRequest", "EXIT_STOPPED"]
+__all__ = ["run_case", "check_ranks", "lock_run", "Heartbeat", "RunStopped", "StopOnRequest", "EXIT_STOPPED",
+           "stop_deadline"]
 
 
 class Heartbeat:
@@ -94,6 +95,17 @@ def job_time_left(env=os.environ) -> float | None:
     return slurm_seconds(out.stdout) if out.returncode == 0 and out.stdout.strip() else None
 
 
+def stop_deadline(env=os.environ) -> float | None:
+    """When (time.monotonic) a run inside a SLURM job stops to checkpoint: the job's time
+    limit less SEDFLOW_STOP_MARGIN s (default 600 s, or a quarter of the time left if that
+    is less); None outside a job or without a limit."""
+    left = job_time_left(env)
+    if left is None:
+        return None
+    margin = float(env.get("SEDFLOW_STOP_MARGIN", min(600.0, 0.25 * left) if left else 600.0))
+    return time.monotonic() + max(0.0, left - margin)
+
+
 class StopOnRequest:
     """SIGUSR1 or SIGTERM to `sedflow run`, or the SLURM job's time limit near (the
     margin SEDFLOW_STOP_MARGIN s before it, default 600 s or a quarter of the job's time
@@ -106,9 +118,7 @@ class StopOnRequest:
     def __init__(self, file: Path | None = None, env=os.environ):
         """file: the stop request the child looks for when its loop begins."""
         self.file = file
-        left = job_time_left(env)
-        margin = float(env.get("SEDFLOW_STOP_MARGIN", min(600.0, 0.25 * left) if left else 600.0))
-        self.deadline = time.monotonic() + max(0.0, left - margin) if left is not None else None
+        self.deadline = stop_deadline(env)
         self.child, self.asked, self.why = None, None, None
 
     def handle(self, signum, frame) -> None:
