@@ -135,8 +135,10 @@ def _run(a):
 def _keep(a):
     from sedflow.coupling.keep import keep
     kept = keep(Path(a.run_dir), Path(a.dest))
-    print(f"kept {a.run_dir} at exchange {kept['exchange']} (fluid t = {kept['fluid_time']} s) in {a.dest}: "
-          f"{kept['bytes'] / 1e6:.1f} MB; `sedflow run` on it (or on a copy) goes on from there")
+    go_on = {"coupled": "`sedflow run`", "spin-up": "`sedflow spinup`, then `sedflow run`,",
+             "spun up": "`sedflow run`"}[kept["stage"]]
+    print(f"kept {a.run_dir} ({kept['stage']}) at exchange {kept['exchange']} (fluid t = {kept['fluid_time']} s) in "
+          f"{a.dest}: {kept['bytes'] / 1e6:.1f} MB; {go_on} on it (or on a copy) goes on from there")
 
 
 def _case1(a):

@@ -174,9 +174,12 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
     run again, it takes the very steps of the spin-up made in one go (the fluid's old
     times, the deposit and the driving gradient are in the checkpoint): its record and
     final fields are bitwise those (the times to 1e-9 of their value: OpenFOAM restarts
-    its clock from the time folder's name, of 10 digits), and the checkpoint is gone once it has ended."""
+    its clock from the time folder's name, of 10 digits), and the checkpoint is gone once
+    it has ended. In between it is kept (`sedflow keep`: the spin-up's checkpoint) and the
+    run folder deleted: the kept copy goes on elsewhere."""
     import shutil
     from test_coupled import prepare
+    from sedflow.coupling.keep import keep
     from sedflow.settle import settle
     over = dict(fluid={"initial": "rest", "spinup": 0.03, "spinup_max": 0.03}, coupling={"end_time": 0.001},
                 output={"checkpoint_interval": 100})
@@ -204,6 +207,11 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
     k = int(m.group(1))
     assert 100 < k < n and os.readlink(latest) == f"k{k}"
     assert (run / "fluid" / "0" / "U").read_bytes() == initial and not (run / "output" / "spinup.json").exists()
+    # kept (`sedflow keep`), the run folder gone, and the kept copy spun up on elsewhere
+    kept = keep(run, tmp_path / "kept")
+    assert (kept["stage"], kept["exchange"]) == ("spin-up", k)
+    shutil.rmtree(run)
+    run = shutil.copytree(tmp_path / "kept", tmp_path / "elsewhere" / "run", symlinks=True)
     again = subprocess.run([*spin, str(run)], cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert again.returncode == 0, again.stderr[-3000:]
     assert f"resuming from its checkpoint at exchange {k}" in again.stdout
@@ -218,3 +226,4 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
             np.testing.assert_array_equal(b[name], a[name], err_msg=name)
     assert not (run / "output" / "spinup_checkpoint").exists()
     assert [p.name for p in (run / "fluid").iterdir() if p.name.replace(".", "").isdigit()] == ["0"]
+    assert keep(run, tmp_path / "spun")["stage"] == "spun up"      # its flow in fluid/0: `sedflow run` next

@@ -13,6 +13,11 @@ DEST's checkpoint into a run folder rendered on another machine (`adopt`). A liv
 not kept (its records are being written): keep it once it has stopped (SIGTERM to its
 `sedflow run`, which checkpoints first, or its end). DEST is written beside itself and
 renamed into place, so an interrupted keep leaves the previous one whole.
+
+A run still in its spin-up (the flow over the frozen bed before the grains are let go) is
+kept the same way from the spin-up's checkpoint, or, once the spin-up has ended, with the
+spun-up flow in fluid/0 and no checkpoint: a copy of DEST goes on with `sedflow spinup`
+(where it had not ended) and then `sedflow run`.
 """
 from __future__ import annotations
 
@@ -23,7 +28,7 @@ from pathlib import Path
 from sedflow.coupling.checkpoint import Checkpoint, setup_fingerprint, supersede
 from sedflow.coupling.exchange import SolverError
 from sedflow.coupling.fluid import written_at
-from sedflow.coupling.layout import BED, FLUID, OUTPUT, SPINUP_FLUID
+from sedflow.coupling.layout import BED, FLUID, OUTPUT, SPINUP_CHECKPOINT, SPINUP_FLUID
 from sedflow.coupling.supervisor import lock_run
 
 __all__ = ["KEPT_RECORDS", "adopt", "keep"]
@@ -44,20 +49,31 @@ def keep(run_dir: Path, dest: Path) -> dict:
         return _copy(run_dir, dest)
 
 
+def _stage(run_dir: Path) -> tuple[str, Path | None]:
+    """How far run_dir has got: ("coupled", its latest intact checkpoint), ("spin-up", the
+    spin-up's), or ("spun up", None: the spin-up has ended, fluid/0 holds its flow, and the
+    coupled run has no checkpoint yet)."""
+    say = lambda line: print(f"[keep] {line}", flush=True)     # noqa: E731
+    for stage, folder in (("coupled", "checkpoint"), ("spin-up", SPINUP_CHECKPOINT)):
+        ckpt = Checkpoint(run_dir / OUTPUT / folder, fluid=run_dir / "fluid")
+        if ckpt.found() and ckpt.choose(say=say):
+            return stage, ckpt.latest.resolve()
+    if (run_dir / OUTPUT / "spinup.json").exists():
+        return "spun up", None
+    raise SolverError(f"{run_dir} has no checkpoint to keep (output.checkpoint_interval is 0, or the run "
+                      "has not reached its first one)")
+
+
 def _copy(run_dir: Path, dest: Path) -> dict:
-    ckpt = Checkpoint(run_dir / OUTPUT / "checkpoint", fluid=run_dir / "fluid")
-    if not ckpt.choose(say=lambda line: print(f"[keep] {line}", flush=True)):
-        raise SolverError(f"{run_dir} has no checkpoint to keep (output.checkpoint_interval is 0, or the run "
-                          "has not reached its first one)")
-    chosen = ckpt.latest.resolve()
-    meta = json.loads((chosen / "manifest.json").read_text())
+    stage, chosen = _stage(run_dir)
+    meta = json.loads((chosen / "manifest.json").read_text()) if chosen else {"k": 0, "fluid_time": 0}
     fluid = run_dir / "fluid"
     if any(fluid.glob("processor*")):
         raise SolverError(f"{run_dir}: keep copies a run whose fluid runs on one rank; this one is decomposed "
                           "(fluid.ranks > 1): copy the whole run folder instead")
     tmp = dest.with_name(dest.name + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
-    (tmp / OUTPUT / "checkpoint").mkdir(parents=True)
+    (tmp / OUTPUT).mkdir(parents=True)
     for name in ("case.yaml", "metadata.json"):
         shutil.copy2(run_dir / name, tmp / name)
     shutil.copytree(run_dir / "dem", tmp / "dem", ignore=shutil.ignore_patterns("log.*", "*.dump"))
@@ -70,14 +86,15 @@ def _copy(run_dir: Path, dest: Path) -> dict:
             shutil.copy2(src, tmp / "fluid" / item)
     for folder in written_at(fluid, meta["fluid_time"]) if meta["fluid_time"] else ():
         shutil.copytree(folder, tmp / "fluid" / folder.name)
-    shutil.copytree(chosen, tmp / OUTPUT / "checkpoint" / chosen.name)
-    (tmp / OUTPUT / "checkpoint" / "latest").symlink_to(chosen.name)
+    if chosen:
+        shutil.copytree(chosen, tmp / OUTPUT / chosen.parent.name / chosen.name)
+        (tmp / OUTPUT / chosen.parent.name / "latest").symlink_to(chosen.name)
     for name in KEPT_RECORDS:
         if (run_dir / OUTPUT / name).exists():
             shutil.copy2(run_dir / OUTPUT / name, tmp / OUTPUT / name)
     shutil.rmtree(dest, ignore_errors=True)
     tmp.rename(dest)
-    return {"exchange": meta["k"], "fluid_time": meta["fluid_time"], "bytes": _size(dest)}
+    return {"stage": stage, "exchange": meta["k"], "fluid_time": meta["fluid_time"], "bytes": _size(dest)}
 
 
 def _exchange(folder: Path) -> int:

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["BED", "FLUID", "OUTPUT", "PAIRS", "PARTICLES", "SPINUP_FLUID", "Records"]
+__all__ = ["BED", "FLUID", "OUTPUT", "PAIRS", "PARTICLES", "SPINUP_CHECKPOINT", "SPINUP_FLUID", "Records"]
 
 OUTPUT = "output"                                            # the records' folder in a run folder
 PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))    # the columns of UU: xx yy zz xy xz yz
@@ -64,3 +64,4 @@ BED = Records("bed.h5", "x exchange time h q solid sums")
 FLUID = Records("fluid.h5", "y y_edges time eps_s Ux U UU drag_x",
                 driving_time="driving/time", driving_gradient="driving/gradient")
 SPINUP_FLUID = Records("spinup_fluid.h5", **FLUID.datasets)
+SPINUP_CHECKPOINT = "spinup_checkpoint"      # in output/: the spin-up's checkpoints (spinup.py)

@@ -48,7 +48,7 @@ from sedflow.coupling.checkpoint import Checkpoint, setup_fingerprint
 from sedflow.coupling.coupler import Coupler
 from sedflow.coupling.supervisor import RunStopped, check_ranks, stop_deadline
 from sedflow.coupling.fluid import FluidSolver, remove_exchange_dir, set_start_time, written_times
-from sedflow.coupling.layout import SPINUP_FLUID
+from sedflow.coupling.layout import SPINUP_CHECKPOINT, SPINUP_FLUID
 from sedflow.coupling.mesh import Grid
 from sedflow.coupling.record import FluidRecorder, VtkWriter
 from sedflow.foam import run_utility
@@ -59,7 +59,6 @@ from sedflow.foam import run_utility
 # the fit averages that out)
 SPINUP_DRIFT = 0.05
 
-CHECKPOINT = "spinup_checkpoint"       # in output/
 # what a spin-up may be extended by between its checkpoint and its resumption
 EXTENDABLE = (("fluid", "spinup"), ("fluid", "spinup_max"))
 STOP_SIGNALS = (signal.SIGUSR1, signal.SIGTERM)
@@ -94,7 +93,7 @@ def _resume_point(run_dir: Path, name: str, fresh: bool) -> tuple[Checkpoint, di
     """The spin-up's checkpoint and its newest intact state (None: start from fluid/0).
     One of another setup (case.yaml or the bed changed since), or any where `fresh`, is
     dropped: its fields are of a flow this spin-up does not continue."""
-    ckpt = Checkpoint(run_dir / "output" / CHECKPOINT, setup=setup_fingerprint(run_dir, EXTENDABLE),
+    ckpt = Checkpoint(run_dir / "output" / SPINUP_CHECKPOINT, setup=setup_fingerprint(run_dir, EXTENDABLE),
                       fluid=run_dir / "fluid")
     if not fresh and ckpt.choose(say=lambda line: print(f"[{name} spin-up] {line}", flush=True)):
         if ckpt.of_this_setup():
