@@ -205,7 +205,7 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
     m = re.search(rf"spin-up stopped at exchange (\d+) of {n} .* on SIGTERM, its checkpoint written", err)
     assert m, err[-3000:]
     k = int(m.group(1))
-    assert 100 < k < n and os.readlink(latest) == f"k{k}"
+    assert 100 <= k < n and os.readlink(latest) == f"k{k}"     # 100: asked while writing that one
     assert (run / "fluid" / "0" / "U").read_bytes() == initial and not (run / "output" / "spinup.json").exists()
     # kept (`sedflow keep`), the run folder gone, and the kept copy spun up on elsewhere
     kept = keep(run, tmp_path / "kept")
