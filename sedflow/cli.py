@@ -92,12 +92,31 @@ def _bed_check(a):
 
 def _settle(a):
     _fits_this_machine(a.run_dir)
+    if a.from_kept:
+        from sedflow.coupling.keep import adopt_bed
+        bed = adopt_bed(Path(a.from_kept), Path(a.run_dir))
+        if bed is not None:
+            print(f"{a.run_dir}: the kept run's settled bed ({a.from_kept}), not settled again", flush=True)
+            print(json.dumps(bed, indent=2))
+            return
     from sedflow.settle import settle
     print(json.dumps(settle(Path(a.run_dir)), indent=2))
 
 
 def _spinup(a):
     _fits_this_machine(a.run_dir)
+    if a.from_kept and a.fresh:
+        raise ConfigError("--fresh and --from-kept: give one (start over, or continue the kept spin-up)")
+    if a.from_kept:
+        from sedflow.coupling.keep import adopt_spinup
+        stage = adopt_spinup(Path(a.from_kept), Path(a.run_dir))
+        print(f"{a.run_dir}: " + {None: f"its own spin-up is as far as {a.from_kept}'s",
+                                  "spin-up": f"continuing the kept spin-up ({a.from_kept})",
+                                  "spun up": f"the kept run's spun-up flow ({a.from_kept}): nothing to spin up"}[stage],
+              flush=True)
+        if stage == "spun up":
+            print((Path(a.run_dir) / "output" / "spinup.json").read_text())
+            return
     from sedflow.coupling.spinup import spin_up
     print(json.dumps(spin_up(Path(a.run_dir), a.fresh), indent=2))
 
@@ -216,6 +235,7 @@ def main(argv=None) -> int:
     p.add_argument("--exchanges", type=int, default=400)
     p = sub.add_parser("settle", help="settle the initial bed in LIGGGHTS (no fluid)")
     p.add_argument("run_dir")
+    p.add_argument("--from-kept", metavar="DIR", help="take the settled bed of the run `sedflow keep` left in DIR")
     p.set_defaults(func=_settle)
     p = sub.add_parser("mesh", help="build the OpenFOAM mesh (blockMesh) and the initial flow")
     p.add_argument("run_dir")
@@ -224,6 +244,8 @@ def main(argv=None) -> int:
                        "resumes from its checkpoint")
     p.add_argument("run_dir")
     p.add_argument("--fresh", action="store_true", help="start from fluid/0, dropping the spin-up's checkpoint")
+    p.add_argument("--from-kept", metavar="DIR", help="continue the spin-up `sedflow keep` left in DIR (or take its "
+                                                      "spun-up flow) where it is further than the run folder's own")
     p.set_defaults(func=_spinup)
     p = sub.add_parser("run", help="run the coupled simulation")
     p.add_argument("run_dir")

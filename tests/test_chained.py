@@ -176,7 +176,8 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
     final fields are bitwise those (the times to 1e-9 of their value: OpenFOAM restarts
     its clock from the time folder's name, of 10 digits), and the checkpoint is gone once
     it has ended. In between it is kept (`sedflow keep`: the spin-up's checkpoint) and the
-    run folder deleted: the kept copy goes on elsewhere."""
+    run folder deleted: a folder rendered elsewhere takes the kept bed and spin-up in
+    (`--from-kept`) and goes on; kept once spun up, its flow is taken as it is."""
     import shutil
     from test_coupled import prepare
     from sedflow.coupling.keep import keep
@@ -207,13 +208,20 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
     k = int(m.group(1))
     assert 100 <= k < n and os.readlink(latest) == f"k{k}"     # 100: asked while writing that one
     assert (run / "fluid" / "0" / "U").read_bytes() == initial and not (run / "output" / "spinup.json").exists()
-    # kept (`sedflow keep`), the run folder gone, and the kept copy spun up on elsewhere
+    # kept (`sedflow keep`), the run folder gone; elsewhere a run folder rendered from the
+    # entry takes the kept bed (no settling) and the kept spin-up in, and goes on
     kept = keep(run, tmp_path / "kept")
     assert (kept["stage"], kept["exchange"]) == ("spin-up", k)
     shutil.rmtree(run)
-    run = shutil.copytree(tmp_path / "kept", tmp_path / "elsewhere" / "run", symlinks=True)
-    again = subprocess.run([*spin, str(run)], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    run = prepare(tmp_path / "elsewhere", "case1a_smoke", "run", **over)
+    from_kept = ["--from-kept", str(tmp_path / "kept")]
+    took = subprocess.run([sys.executable, "-m", "sedflow.cli", "settle", str(run), *from_kept], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert took.returncode == 0 and "not settled again" in took.stdout, took.stderr[-3000:]
+    assert (run / "dem" / "bed.data").read_bytes() == (whole / "dem" / "bed.data").read_bytes()
+    again = subprocess.run([*spin, str(run), *from_kept], cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert again.returncode == 0, again.stderr[-3000:]
+    assert "continuing the kept spin-up" in again.stdout
     assert f"resuming from its checkpoint at exchange {k}" in again.stdout
     info = json.loads((run / "output" / "spinup.json").read_text())
     assert info["resumed_at"] == k and info["exchanges"] == n
@@ -226,4 +234,13 @@ def test_a_stopped_spinup_goes_on_from_its_checkpoint_to_the_spinup_made_in_one_
             np.testing.assert_array_equal(b[name], a[name], err_msg=name)
     assert not (run / "output" / "spinup_checkpoint").exists()
     assert [p.name for p in (run / "fluid").iterdir() if p.name.replace(".", "").isdigit()] == ["0"]
-    assert keep(run, tmp_path / "spun")["stage"] == "spun up"      # its flow in fluid/0: `sedflow run` next
+    # kept once spun up: another rendered folder takes the spun-up flow, with nothing to spin up
+    assert keep(run, tmp_path / "spun")["stage"] == "spun up"
+    third = prepare(tmp_path / "third", "case1a_smoke", "run", **over)
+    for cmd in ("settle", "spinup"):
+        took = subprocess.run([sys.executable, "-m", "sedflow.cli", cmd, str(third), "--from-kept",
+                               str(tmp_path / "spun")], cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert took.returncode == 0, took.stderr[-3000:]
+    assert "nothing to spin up" in took.stdout and not (third / "fluid" / "log.spinup").exists()
+    for name in ("U", "p"):
+        assert (third / "fluid" / "0" / name).read_bytes() == (whole / "fluid" / "0" / name).read_bytes()

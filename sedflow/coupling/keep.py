@@ -17,7 +17,10 @@ renamed into place, so an interrupted keep leaves the previous one whole.
 A run still in its spin-up (the flow over the frozen bed before the grains are let go) is
 kept the same way from the spin-up's checkpoint, or, once the spin-up has ended, with the
 spun-up flow in fluid/0 and no checkpoint: a copy of DEST goes on with `sedflow spinup`
-(where it had not ended) and then `sedflow run`.
+(where it had not ended) and then `sedflow run`. A run folder rendered elsewhere takes each
+stage in with `--from-kept DEST`: `sedflow settle` the kept bed (`adopt_bed`: no settling),
+`sedflow spinup` the kept spin-up (`adopt_spinup`), `sedflow run` the coupled checkpoint
+(`adopt`); the Snakemake rules pass it where docs/validation/<case>/run exists.
 """
 from __future__ import annotations
 
@@ -31,7 +34,7 @@ from sedflow.coupling.fluid import written_at
 from sedflow.coupling.layout import BED, FLUID, OUTPUT, SPINUP_CHECKPOINT, SPINUP_FLUID
 from sedflow.coupling.supervisor import lock_run
 
-__all__ = ["KEPT_RECORDS", "adopt", "keep"]
+__all__ = ["KEPT_RECORDS", "adopt", "adopt_bed", "adopt_spinup", "keep"]
 
 # the records a kept folder carries (small); particles.h5 is not among them
 KEPT_RECORDS = (BED.file, FLUID.file, SPINUP_FLUID.file, "spinup.json")   # not timing.json: it marks a run ended
@@ -119,23 +122,85 @@ def adopt(kept: Path, run_dir: Path) -> int | None:
     k = _exchange(kept) if kept.is_dir() else -1
     if k < 0 or _exchange(run_dir) >= k:
         return None
-    if _case_fingerprint(kept, run_dir) != setup_fingerprint(kept):
-        raise SolverError(f"{kept} is a run of another setup than {run_dir} (their case.yaml differ beyond "
-                          "the duration and output): render the run folder from the same catalogue entry, or "
-                          "leave --from-kept out to start this one afresh")
+    _same_setup(kept, run_dir)
     (run_dir / OUTPUT).mkdir(parents=True, exist_ok=True)
     with lock_run(run_dir / OUTPUT / "run.lock"):
         if any(p.name not in ("run.lock", "superseded") for p in (run_dir / OUTPUT).iterdir()):
             supersede(run_dir)
-    (run_dir / "dem").mkdir(exist_ok=True)
-    for name in ("bed.data", "bed.json"):
-        if (kept / "dem" / name).exists():
-            shutil.copy2(kept / "dem" / name, run_dir / "dem" / name)
+    _copy_bed(kept, run_dir)
     for folder in (p for p in (kept / "fluid").iterdir() if p.is_dir() and p.name not in ("0", "system", "constant")):
         shutil.rmtree(run_dir / "fluid" / folder.name, ignore_errors=True)
         shutil.copytree(folder, run_dir / "fluid" / folder.name)
     shutil.copytree(kept / OUTPUT, run_dir / OUTPUT, symlinks=True, dirs_exist_ok=True)
     return k
+
+
+def _same_setup(kept: Path, run_dir: Path) -> None:
+    """Refuse a kept run of another setup than run_dir's: its grains or its flow would go on
+    under other settings."""
+    if _case_fingerprint(kept, run_dir) != setup_fingerprint(kept):
+        raise SolverError(f"{kept} is a run of another setup than {run_dir} (their case.yaml differ beyond "
+                          "the duration and output): render the run folder from the same catalogue entry, or "
+                          "leave --from-kept out to start this one afresh")
+
+
+def _copy_bed(kept: Path, run_dir: Path) -> None:
+    (run_dir / "dem").mkdir(exist_ok=True)
+    for name in ("bed.data", "bed.json"):
+        if (kept / "dem" / name).exists():
+            shutil.copy2(kept / "dem" / name, run_dir / "dem" / name)
+
+
+def adopt_bed(kept: Path, run_dir: Path) -> dict | None:
+    """The kept run's settled bed for run_dir (`sedflow settle --from-kept`): the bed the
+    kept run goes on with, so settling again would only be replaced; its bed.json, or None
+    where nothing is kept."""
+    kept, run_dir = Path(kept), Path(run_dir)
+    if not (kept / "dem" / "bed.data").exists():
+        return None
+    _same_setup(kept, run_dir)
+    _copy_bed(kept, run_dir)
+    return json.loads((run_dir / "dem" / "bed.json").read_text())
+
+
+def adopt_spinup(kept: Path, run_dir: Path) -> str | None:
+    """Continue run_dir's spin-up from a kept run (`sedflow spinup --from-kept`): from the
+    kept spin-up's checkpoint where it is further than run_dir's own ("spin-up": the
+    spin-up goes on from it), or, where the kept run's spin-up has ended ("spun up"; a
+    kept coupled run has too), its spun-up flow fluid/0 and spinup.json (nothing is left to
+    spin up). Returns the stage taken, or None (nothing kept, or run_dir is as far)."""
+    kept, run_dir = Path(kept), Path(run_dir)
+    try:
+        stage, chosen = _stage(kept) if kept.is_dir() else (None, None)
+    except SolverError:
+        return None
+    if stage is None or (run_dir / OUTPUT / "spinup.json").exists():
+        return None
+    stage = "spun up" if stage == "coupled" else stage
+    if stage == "spin-up":
+        own = Checkpoint(run_dir / OUTPUT / SPINUP_CHECKPOINT, fluid=run_dir / "fluid")
+        try:
+            mine = json.loads((own.latest / "manifest.json").read_text())["k"] if own.choose(say=print) else -1
+        except SolverError:
+            mine = -1
+        if mine >= int(chosen.name[1:]):
+            return None
+    _same_setup(kept, run_dir)
+    _copy_bed(kept, run_dir)
+    (run_dir / OUTPUT).mkdir(parents=True, exist_ok=True)
+    if stage == "spin-up":
+        shutil.rmtree(run_dir / OUTPUT / SPINUP_CHECKPOINT, ignore_errors=True)
+        shutil.copytree(kept / OUTPUT / SPINUP_CHECKPOINT, run_dir / OUTPUT / SPINUP_CHECKPOINT, symlinks=True)
+        fluid_time = json.loads((chosen / "manifest.json").read_text())["fluid_time"]
+        for folder in written_at(kept / "fluid", fluid_time):
+            shutil.rmtree(run_dir / "fluid" / folder.name, ignore_errors=True)
+            shutil.copytree(folder, run_dir / "fluid" / folder.name)
+    else:
+        shutil.copytree(kept / "fluid" / "0", run_dir / "fluid" / "0", dirs_exist_ok=True)
+    for name in ("spinup.json", SPINUP_FLUID.file) if stage == "spun up" else (SPINUP_FLUID.file,):
+        if (kept / OUTPUT / name).exists():
+            shutil.copy2(kept / OUTPUT / name, run_dir / OUTPUT / name)
+    return stage
 
 
 def _case_fingerprint(kept: Path, run_dir: Path) -> str:

@@ -64,6 +64,11 @@ def kept_run(case):
     return config["kept_runs"].format(case=case)
 
 
+def kept_option(wc):
+    """`--from-kept DIR` where the case has a kept run folder (`sedflow keep`), else nothing."""
+    return f"--from-kept {kept_run(wc.case)}" if os.path.isdir(kept_run(wc.case)) else ""
+
+
 def couple_input(wc):
     """The coupled run starts from the mesh's initial flow, or from the spin-up's; at a
     scale with `bed_check` on, a bed case first passes `sedflow bed-check`."""

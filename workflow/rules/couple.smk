@@ -26,8 +26,10 @@ rule settle:
         "runs/{case}/dem/bed.data",
     log:
         "runs/{case}/settle.log",
+    params:
+        kept=kept_option,       # a kept run's bed is taken, not settled again
     shell:
-        "sedflow settle runs/{wildcards.case} > {log} 2>&1"
+        "sedflow settle runs/{wildcards.case} {params.kept} > {log} 2>&1"
 
 
 rule mesh:
@@ -58,8 +60,10 @@ rule spinup:
         mpi=lambda wc: "mpirun" if ranks(wc) > 1 else "",   # the executor's MPI jobs need 2+ tasks
     log:
         "runs/{case}/spinup.log",
+    params:
+        kept=kept_option,       # a kept spin-up goes on (or its spun-up flow is taken)
     shell:
-        "sedflow spinup runs/{wildcards.case} > {log} 2>&1"
+        "sedflow spinup runs/{wildcards.case} {params.kept} > {log} 2>&1"
 
 
 rule bed_check:
@@ -103,6 +107,6 @@ rule couple:
     params:
         # a run kept in the repository (`sedflow keep`: a formation run spanning sessions)
         # continues from there where it has got further than this machine's run folder
-        kept=lambda wc: f"--from-kept {kept_run(wc.case)}" if os.path.isdir(kept_run(wc.case)) else "",
+        kept=kept_option,
     shell:
         "sedflow run runs/{wildcards.case} {params.kept} 2>&1 | tee {log}; exit ${{PIPESTATUS[0]}}"
