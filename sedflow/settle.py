@@ -7,6 +7,7 @@ dem/bed.json (steps, grains, the bed's packing eps_bed and its height hb)."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,13 @@ def packing(y: np.ndarray, r: np.ndarray, dp: float, size) -> dict:
             "hb": bed_height(0.5 * (edges[1:] + edges[:-1]), eps)}
 
 
+def settled_speed(speed: np.ndarray, quantile: float) -> float:
+    """The speed that `quantile` of the grains are at or below (1: the fastest grain's):
+    the bed is settled when it is below settle_speed."""
+    k = math.ceil(quantile * speed.size - 1e-9) - 1      # the slowest ceil(q n) grains
+    return float(np.partition(speed, k)[k])
+
+
 def _settle(cfg, dem_dir: Path, script: str, log: str):
     """Run a LIGGGHTS input in chunks until every grain is slower than settle_speed."""
     pl = cfg.particles.placement
@@ -39,10 +47,13 @@ def _settle(cfg, dem_dir: Path, script: str, log: str):
             dem.advance(CHUNK)
             steps += CHUNK
             st = dem.state()
-            vmax = float(np.linalg.norm(st.v, axis=1).max())
+            speed = np.linalg.norm(st.v, axis=1)
+            vmax = float(speed.max())
+            slow = settled_speed(speed, pl.settle_quantile)
             print(f"[{cfg.name} {Path(script).stem}] step {steps}  grains {st.ids.size}  "
-                  f"max speed {vmax:.2e} m/s", flush=True)
-            if vmax < pl.settle_speed:
+                  f"max speed {vmax:.2e} m/s" + (f" ({pl.settle_quantile:g} of them below {slow:.2e})"
+                                                  if pl.settle_quantile < 1 else ""), flush=True)
+            if slow < pl.settle_speed:
                 return st, steps, vmax
             if steps >= pl.settle_max_steps:
                 raise RuntimeError(f"bed of {cfg.name} still moving after {steps} steps "

@@ -99,3 +99,19 @@ def test_the_still_water_column_of_a_seeded_case_is_a_flat_bed():
     cfg = load_case("config/cases.yaml", "case2b_seeded")
     col = parse_case(_merge(resolved["case2b_seeded"], column(cfg, 400)), "col")
     assert col.particles.placement.bed_shape is None and col.domain.size[0] < cfg.domain.size[0]
+
+
+def test_a_few_rattlers_do_not_hold_a_settled_bed_up():
+    """settled_speed by hand: ten grains, nine still at 1e-4 m/s and one rattler at 0.04:
+    every grain (quantile 1) waits for the rattler; 0.9 of them ('higher': the 9th of 10
+    sorted speeds) are at 1e-4, below the 2e-3 m/s settle speed; 0.99 of ten is all ten,
+    0.999 of a thousand allows one. The default is every grain."""
+    from sedflow.config.schema import Placement
+    from sedflow.settle import settled_speed
+    speed = np.array([1e-4] * 9 + [0.04])
+    assert settled_speed(speed, 1.0) == 0.04 and settled_speed(speed, 0.9) == 1e-4
+    assert settled_speed(speed, 0.99) == 0.04          # 0.99 of ten grains: the tenth
+    assert settled_speed(np.array([1e-4] * 999 + [0.04]), 0.999) == 1e-4
+    assert Placement(kind="bed", region=(0, 1, 0, 1, 0, 1)).settle_quantile == 1.0
+    with pytest.raises(ValueError, match="settle_quantile"):
+        Placement(kind="bed", region=(0, 1, 0, 1, 0, 1), settle_quantile=0.5)

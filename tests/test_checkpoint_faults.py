@@ -166,23 +166,27 @@ def test_the_fluid_fields_of_a_checkpoint_are_part_of_it(tmp_path):
 
 
 def test_a_setting_added_later_at_its_default_keeps_an_older_runs_fingerprint(tmp_path):
-    """A run kept before fluid.les_model existed (its case.yaml lacks the key) continues
-    under today's rendering of the same entry (which writes les_model: kEqn); a run that
-    sets it to another model is another setup."""
+    """A run kept before fluid.les_model (or particles.placement.settle_quantile) existed
+    (its case.yaml lacks the key) continues under today's rendering of the same entry
+    (which writes les_model: kEqn, settle_quantile: 1.0); a run that sets another value is
+    another setup."""
     import yaml
 
     from sedflow.coupling.checkpoint import ADDED_SETTINGS, setup_fingerprint
-    today = {"fluid": {"nu": 1e-6, "les_model": "kEqn"}, "coupling": {"end_time": 1.0}}
-    older = {"fluid": {"nu": 1e-6}, "coupling": {"end_time": 2.0}}
+    today = {"fluid": {"nu": 1e-6, "les_model": "kEqn"}, "coupling": {"end_time": 1.0},
+             "particles": {"placement": {"kind": "bed", "settle_quantile": 1.0}}}
+    older = {"fluid": {"nu": 1e-6}, "coupling": {"end_time": 2.0}, "particles": {"placement": {"kind": "bed"}}}
     other = {"fluid": {"nu": 1e-6, "les_model": "WALE"}, "coupling": {"end_time": 1.0}}
+    rattlers = {**today, "particles": {"placement": {"kind": "bed", "settle_quantile": 0.999}}}
     prints = {}
-    for name, content in (("today", today), ("older", older), ("other", other)):
+    for name, content in (("today", today), ("older", older), ("other", other), ("rattlers", rattlers)):
         (tmp_path / name).mkdir()
         (tmp_path / name / "case.yaml").write_text(yaml.safe_dump(content))
         prints[name] = setup_fingerprint(tmp_path / name)
     from sedflow.config import schema
     for (section, key), default in ADDED_SETTINGS.items():       # the schema's own defaults
-        model = {"fluid": schema.Fluid}[section]
+        model = {"fluid": schema.Fluid, "particles.placement": schema.Placement}[section]
         assert model.model_fields[key].default == default
     assert prints["today"] == prints["older"]
-    assert prints["other"] != prints["older"]
+    assert prints["other"] != prints["older"] != prints["rattlers"]
+

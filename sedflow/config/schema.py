@@ -213,6 +213,11 @@ class Placement(_Strict):
     seed: int = Field(12345, ge=0, lt=2 ** 31 - 2 ** 16, description="random seed (LIGGGHTS: the next prime above it)")
     spacing: float | None = Field(None, gt=0, description="lattice: simple cubic spacing, m")
     settle_speed: float = Field(2e-3, gt=0, description="bed: settled when every grain is slower, m/s")
+    settle_quantile: float = Field(1.0, ge=0.99, le=1.0, description=(
+        "bed: settled when this share of the grains is slower than settle_speed (1: every grain); below 1 a "
+        "few rattlers, grains caged loose in the packing that bounce for 1e5 steps while the bed is still "
+        "(the 71,642-grain seeded 2b bed of 2026-12-25 held its last 26,000 of 70,000 reshape steps at a "
+        "kinetic energy of 2-4e-10 J, one grain's at 0.04 m/s), do not hold the bed up"))
     settle_max_steps: int = Field(400000, ge=1000)
     bed_shape: BedShape | None = None   # bed: a seeded bed form
 

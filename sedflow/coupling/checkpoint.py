@@ -67,7 +67,15 @@ def _fsync(path: Path) -> None:
 # Settings added to the schema after runs were kept, with their defaults: at the default
 # such a setting is what the older run did, so it leaves the fingerprint as it was (an
 # older case.yaml lacks the key; the same case rendered today writes it).
-ADDED_SETTINGS = {("fluid", "les_model"): "kEqn", ("fluid", "precursor"): None}
+ADDED_SETTINGS = {("fluid", "les_model"): "kEqn", ("fluid", "precursor"): None,
+                  ("particles.placement", "settle_quantile"): 1.0}
+
+
+def _section(case: dict, dotted: str) -> dict:
+    """The mapping at a dotted section of a case ({} where it is not there)."""
+    for part in dotted.split("."):
+        case = case.get(part) or {}
+    return case
 
 
 def setup_fingerprint(run_dir: Path, extendable=()) -> str:
@@ -82,8 +90,8 @@ def setup_fingerprint(run_dir: Path, extendable=()) -> str:
     for section, key in (("coupling", "end_time"), ("coupling", "scheme"), *extendable):
         case.get(section, {}).pop(key, None)
     for (section, key), default in ADDED_SETTINGS.items():
-        if case.get(section, {}).get(key, default) == default:
-            case.get(section, {}).pop(key, None)
+        if _section(case, section).get(key, default) == default:
+            _section(case, section).pop(key, None)
     h = hashlib.sha256(json.dumps(case, sort_keys=True).encode())
     bed = run_dir / "dem" / "bed.data"
     if bed.exists():
