@@ -79,7 +79,8 @@ def _copy(run_dir: Path, dest: Path) -> dict:
     (tmp / OUTPUT).mkdir(parents=True)
     for name in ("case.yaml", "metadata.json"):
         shutil.copy2(run_dir / name, tmp / name)
-    shutil.copytree(run_dir / "dem", tmp / "dem", ignore=shutil.ignore_patterns("log.*", "*.dump"))
+    # not the carved bed before it settled again (reshape.in's input, 6 MB at 70,000 grains)
+    shutil.copytree(run_dir / "dem", tmp / "dem", ignore=shutil.ignore_patterns("log.*", "*.dump", "carved.data"))
     (tmp / "fluid").mkdir()
     for item in ("system", "constant", "0", "fluid.foam"):
         src = fluid / item

@@ -82,7 +82,7 @@ dem:
 coupling:
   scheme: implicit_b
   dem_steps_per_exchange: 30
-  end_time: 34.0
+  end_time: 40.0
   model: B
   drag: syamlal_obrien
   forces:

@@ -37,6 +37,7 @@ fluid:
   top: slip
   bottom: wall
   initial: turbulent
+  precursor: null
   perturbation: 0.1
   spinup: 1.0
   spinup_max: 0.0
@@ -76,7 +77,7 @@ dem:
 coupling:
   scheme: sedifoam_confined
   dem_steps_per_exchange: 50
-  end_time: 3.0
+  end_time: 5.0
   model: A
   drag: syamlal_obrien
   forces:
