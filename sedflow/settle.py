@@ -38,7 +38,8 @@ def settled_speed(speed: np.ndarray, quantile: float) -> float:
 
 
 def _settle(cfg, dem_dir: Path, script: str, log: str):
-    """Run a LIGGGHTS input in chunks until every grain is slower than settle_speed."""
+    """Run a LIGGGHTS input in chunks until every grain (or settle_quantile of them) is
+    slower than settle_speed."""
     pl = cfg.particles.placement
     with make_transport("files", dem_dir / script, dem_dir, dem_dir / log, cfg.coupling.timeout, CHUNK) as dem:
         dem.start()

@@ -101,9 +101,10 @@ def _copy(run_dir: Path, dest: Path) -> dict:
     return {"stage": stage, "exchange": meta["k"], "fluid_time": meta["fluid_time"], "bytes": _size(dest)}
 
 
-def _exchange(folder: Path) -> int:
-    """The exchange of the latest intact checkpoint of a run folder, -1 where it has none."""
-    ckpt = Checkpoint(folder / OUTPUT / "checkpoint", fluid=folder / "fluid")
+def _exchange(folder: Path, checkpoints: str = "checkpoint") -> int:
+    """The exchange of the latest intact checkpoint of a run folder (of its coupled run, or
+    in output/<checkpoints>), -1 where it has none."""
+    ckpt = Checkpoint(folder / OUTPUT / checkpoints, fluid=folder / "fluid")
     try:
         found = ckpt.choose(say=lambda line: print(f"[keep] {folder}: {line}", flush=True))
     except SolverError:
@@ -129,9 +130,7 @@ def adopt(kept: Path, run_dir: Path) -> int | None:
         if any(p.name not in ("run.lock", "superseded") for p in (run_dir / OUTPUT).iterdir()):
             supersede(run_dir)
     _copy_bed(kept, run_dir)
-    for folder in (p for p in (kept / "fluid").iterdir() if p.is_dir() and p.name not in ("0", "system", "constant")):
-        shutil.rmtree(run_dir / "fluid" / folder.name, ignore_errors=True)
-        shutil.copytree(folder, run_dir / "fluid" / folder.name)
+    _copy_fields(kept, run_dir)
     shutil.copytree(kept / OUTPUT, run_dir / OUTPUT, symlinks=True, dirs_exist_ok=True)
     return k
 
@@ -150,6 +149,13 @@ def _copy_bed(kept: Path, run_dir: Path) -> None:
     for name in ("bed.data", "bed.json"):
         if (kept / "dem" / name).exists():
             shutil.copy2(kept / "dem" / name, run_dir / "dem" / name)
+
+
+def _copy_fields(kept: Path, run_dir: Path) -> None:
+    """The kept checkpoint's OpenFOAM time folder (the only one a kept folder has)."""
+    for folder in (p for p in (kept / "fluid").iterdir() if p.is_dir() and p.name not in ("0", "system", "constant")):
+        shutil.rmtree(run_dir / "fluid" / folder.name, ignore_errors=True)
+        shutil.copytree(folder, run_dir / "fluid" / folder.name)
 
 
 def adopt_bed(kept: Path, run_dir: Path) -> dict | None:
@@ -172,30 +178,21 @@ def adopt_spinup(kept: Path, run_dir: Path) -> str | None:
     spin up). Returns the stage taken, or None (nothing kept, or run_dir is as far)."""
     kept, run_dir = Path(kept), Path(run_dir)
     try:
-        stage, chosen = _stage(kept) if kept.is_dir() else (None, None)
+        stage = _stage(kept)[0] if kept.is_dir() else None
     except SolverError:
         return None
     if stage is None or (run_dir / OUTPUT / "spinup.json").exists():
         return None
     stage = "spun up" if stage == "coupled" else stage
-    if stage == "spin-up":
-        own = Checkpoint(run_dir / OUTPUT / SPINUP_CHECKPOINT, fluid=run_dir / "fluid")
-        try:
-            mine = json.loads((own.latest / "manifest.json").read_text())["k"] if own.choose(say=print) else -1
-        except SolverError:
-            mine = -1
-        if mine >= int(chosen.name[1:]):
-            return None
+    if stage == "spin-up" and _exchange(run_dir, SPINUP_CHECKPOINT) >= _exchange(kept, SPINUP_CHECKPOINT):
+        return None
     _same_setup(kept, run_dir)
     _copy_bed(kept, run_dir)
     (run_dir / OUTPUT).mkdir(parents=True, exist_ok=True)
     if stage == "spin-up":
         shutil.rmtree(run_dir / OUTPUT / SPINUP_CHECKPOINT, ignore_errors=True)
         shutil.copytree(kept / OUTPUT / SPINUP_CHECKPOINT, run_dir / OUTPUT / SPINUP_CHECKPOINT, symlinks=True)
-        fluid_time = json.loads((chosen / "manifest.json").read_text())["fluid_time"]
-        for folder in written_at(kept / "fluid", fluid_time):
-            shutil.rmtree(run_dir / "fluid" / folder.name, ignore_errors=True)
-            shutil.copytree(folder, run_dir / "fluid" / folder.name)
+        _copy_fields(kept, run_dir)
     else:
         shutil.copytree(kept / "fluid" / "0", run_dir / "fluid" / "0", dirs_exist_ok=True)
     for name in ("spinup.json", SPINUP_FLUID.file) if stage == "spun up" else (SPINUP_FLUID.file,):

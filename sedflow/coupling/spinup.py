@@ -150,6 +150,7 @@ def spin_up(run_dir: Path, fresh: bool = False) -> dict:
             # past `spinup`: half of it more at a time until G is steady or spinup_max is run
             n_max = max(n, math.ceil(cfg.fluid.spinup_max / cfg.exchange_interval - 1e-9))
             more = max(1, n // 2)
+            every = cfg.output.checkpoint_interval
             with FluidRecorder(out / SPINUP_FLUID.file, cfg.output.particle_interval, grid, meta["records"]) as rec:
                 k, stop_at = meta["k"], max(meta["stop_at"], n)
                 while k < stop_at:
@@ -166,7 +167,6 @@ def spin_up(run_dir: Path, fresh: bool = False) -> dict:
                         break
                     if deadline is not None and time.monotonic() >= deadline:
                         asked.append("the SLURM job's time limit")
-                    every = cfg.output.checkpoint_interval
                     if asked or every and k % every == 0:
                         ckpt.save_state(k, fluid.checkpoint(flow.drive),
                                         {"stop_at": stop_at, "records": rec.rows(),
